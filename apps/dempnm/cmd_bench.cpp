@@ -1,0 +1,9 @@
+// dempnm bench dem|pnm: throughput benchmarks printing one JSON line each.
+#include "commands.hpp"
+
+namespace dempnm::app {
+void register_bench(CLI::App& app) {
+    auto* bench = app.add_subcommand("bench", "Benchmarks (one JSON line each)");
+    bench->require_subcommand(1);
+}
+} // namespace dempnm::app

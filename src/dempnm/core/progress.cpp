@@ -1,0 +1,57 @@
+#include "dempnm/core/progress.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <unistd.h>
+
+namespace dempnm {
+
+Progress::Progress(std::string stage, bool quiet, double interval_s)
+    : stage_(std::move(stage)), quiet_(quiet), tty_(isatty(fileno(stderr)) != 0),
+      interval_(tty_ ? 0.2 : interval_s) {}
+
+Progress::~Progress() {
+    if (tty_ && !quiet_ && !finished_ && last_print_ > -1e29) std::fputc('\n', stderr);
+}
+
+std::string Progress::format_duration(double s) {
+    char buf[32];
+    if (!(s >= 0.0) || s > 3.6e7) return "?";
+    if (s >= 3600.0)
+        std::snprintf(buf, sizeof buf, "%dh%02dm", static_cast<int>(s / 3600.0),
+                      static_cast<int>(s / 60.0) % 60);
+    else if (s >= 60.0)
+        std::snprintf(buf, sizeof buf, "%dm%02ds", static_cast<int>(s / 60.0),
+                      static_cast<int>(s) % 60);
+    else
+        std::snprintf(buf, sizeof buf, "%.1fs", s);
+    return buf;
+}
+
+void Progress::update(double fraction, const std::string& figures) {
+    if (quiet_) return;
+    const double t = timer_.seconds();
+    if (t - last_print_ < interval_) return;
+    last_print_ = t;
+    fraction = std::clamp(fraction, 0.0, 1.0);
+    const double left = fraction > 1e-6 ? t * (1.0 - fraction) / fraction : -1.0;
+    if (tty_)
+        std::fprintf(stderr, "\r\033[K[%s] %5.1f%%  %s  elapsed %s  left ~%s", stage_.c_str(),
+                     100.0 * fraction, figures.c_str(), format_duration(t).c_str(),
+                     format_duration(left).c_str());
+    else
+        std::fprintf(stderr, "[%s] %5.1f%%  %s  elapsed %s  left ~%s\n", stage_.c_str(),
+                     100.0 * fraction, figures.c_str(), format_duration(t).c_str(),
+                     format_duration(left).c_str());
+    std::fflush(stderr);
+}
+
+void Progress::finish(const std::string& figures) {
+    if (quiet_) return;
+    finished_ = true;
+    std::fprintf(stderr, "%s[%s] done  %s  in %s\n", tty_ ? "\r\033[K" : "", stage_.c_str(),
+                 figures.c_str(), format_duration(timer_.seconds()).c_str());
+    std::fflush(stderr);
+}
+
+} // namespace dempnm

@@ -1,0 +1,34 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# tests/unit/<layer>/*_test.cpp: one executable per layer, label "unit".
+foreach(layer core dem pnm io lab)
+    file(GLOB _tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/${layer}/*_test.cpp)
+    if(_tests)
+        add_executable(unit_${layer}_tests ${_tests})
+        target_link_libraries(unit_${layer}_tests PRIVATE dempnm_lab GTest::gtest_main)
+        target_compile_definitions(unit_${layer}_tests PRIVATE
+            DEMPNM_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+        dempnm_set_warnings(unit_${layer}_tests)
+        gtest_discover_tests(unit_${layer}_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+    endif()
+endforeach()
+
+# tests/regression/*_test.cpp: small end-to-end runs checking physical targets, label "regression".
+file(GLOB _reg CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/regression/*_test.cpp)
+if(_reg)
+    add_executable(regression_tests ${_reg})
+    target_link_libraries(regression_tests PRIVATE dempnm_lab GTest::gtest_main)
+    target_compile_definitions(regression_tests PRIVATE
+        DEMPNM_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+    dempnm_set_warnings(regression_tests)
+    gtest_discover_tests(regression_tests PROPERTIES LABELS regression DISCOVERY_TIMEOUT 60)
+endif()
+
+# tests/cli/*.sh: the executable end to end, label "integration".
+file(GLOB _cli CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.sh)
+foreach(script ${_cli})
+    get_filename_component(_name ${script} NAME_WE)
+    add_test(NAME cli_${_name} COMMAND bash ${script} $<TARGET_FILE:dempnm>)
+    set_tests_properties(cli_${_name} PROPERTIES LABELS integration)
+endforeach()
