@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
     dempnm::app::register_run(app);
     dempnm::app::register_print_defaults(app);
     dempnm::app::register_bench(app);
+    dempnm::app::register_prepare(app);
 
     try {
         app.parse(argc, argv);

@@ -1,13 +1,16 @@
 // The case-file schema of each command, assembled from the schemas of the layers it uses.
 #include "commands.hpp"
 #include "dempnm/core/error.hpp"
+#include "dempnm/dem/dem_parameters.hpp"
+#include "dempnm/lab/specimen.hpp"
 
 namespace dempnm::app {
 
-std::vector<std::string> case_commands() { return {"run"}; }
+std::vector<std::string> case_commands() { return {"run", "prepare"}; }
 
 std::vector<ParamSpec> case_schema(const std::string& command) {
     if (command == "run") return {};
+    if (command == "prepare") return join_schemas({lab::specimen_schema(), dem::dem_schema()});
     std::string names;
     for (const auto& c : case_commands()) names += (names.empty() ? "" : ", ") + c;
     throw InputError("print-defaults: unknown command '" + command + "', expected one of " + names);

@@ -2,19 +2,48 @@
 
 #include "dempnm/core/error.hpp"
 
+#include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 namespace dempnm {
 namespace {
 
+/// Shortest text that reads back to the same double, as a TOML float (with '.' or an exponent).
 std::string fmt_number(double v) {
-    char buf[40];
-    std::snprintf(buf, sizeof buf, "%.10g", v);
-    std::string s = buf;
-    // TOML floats need a '.' or an exponent.
-    if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
+    char buf[32];
+    const auto res = std::to_chars(buf, buf + sizeof buf, v);
+    std::string s(buf, res.ptr);
+    if (s.find_first_of(".eEn") == std::string::npos) s += ".0"; // "n": inf, nan
     return s;
+}
+
+/// An integer bound (held as a double), without the ".0"; clamped to the int64 range.
+std::string fmt_integer(double v) {
+    if (std::isnan(v)) return "nan";
+    if (v >= 0x1p63) return std::to_string(std::numeric_limits<std::int64_t>::max());
+    if (v < -0x1p63) return std::to_string(std::numeric_limits<std::int64_t>::min());
+    return std::to_string(static_cast<std::int64_t>(v));
+}
+
+/// A TOML basic string.
+std::string toml_string(const std::string& v) {
+    std::string out = "\"";
+    for (char c : v) {
+        if (c == '"' || c == '\\') {
+            out += '\\';
+            out += c;
+        } else if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) {
+            char buf[8];
+            std::snprintf(buf, sizeof buf, "\\u%04X", static_cast<unsigned>(c));
+            out += buf;
+        } else {
+            out += c;
+        }
+    }
+    return out + '"';
 }
 
 } // namespace
@@ -59,16 +88,31 @@ std::string ParamSet::allowed(const ParamSpec& s) {
     case ParamKind::text: {
         if (s.choices.empty()) return "a string";
         std::string out = "one of ";
-        for (std::size_t i = 0; i < s.choices.size(); ++i)
-            out += (i ? ", \"" : "\"") + s.choices[i] + "\"";
+        for (std::size_t i = 0; i < s.choices.size(); ++i) {
+            if (i > 0) out += ", ";
+            out += '"';
+            out += s.choices[i];
+            out += '"';
+        }
         return out;
     }
-    case ParamKind::integer:
-        return "an integer in [" + fmt_number(s.min).substr(0, fmt_number(s.min).size() - 2) +
-               ", " + fmt_number(s.max).substr(0, fmt_number(s.max).size() - 2) + "]";
+    case ParamKind::integer: {
+        std::string out = "an integer in [";
+        out += fmt_integer(s.min);
+        out += ", ";
+        out += fmt_integer(s.max);
+        out += ']';
+        return out;
+    }
     case ParamKind::number: break;
     }
-    return "a number in [" + fmt_number(s.min) + ", " + fmt_number(s.max) + "] " + s.unit;
+    std::string out = "a number in [";
+    out += fmt_number(s.min);
+    out += ", ";
+    out += fmt_number(s.max);
+    out += "] ";
+    out += s.unit;
+    return out;
 }
 
 void ParamSet::set_number(const std::string& key, double v, const std::string& where) {
@@ -78,6 +122,10 @@ void ParamSet::set_number(const std::string& key, double v, const std::string& w
         if (v != std::floor(v))
             throw InputError(where + ": '" + key + "' = " + fmt_number(v) + ", expected " +
                              allowed(*s));
+        // Range before the cast: casting inf or 1e30 to int64 is undefined.
+        if (v < s->min || v > s->max)
+            throw InputError(where + ": '" + key + "' = " + fmt_number(v) +
+                             " is out of range, expected " + allowed(*s));
         set_integer(key, static_cast<std::int64_t>(v), where);
         return;
     }
@@ -136,24 +184,32 @@ void ParamSet::set_text(const std::string& key, const std::string& v, const std:
 std::string ParamSet::to_toml() const {
     std::string out = "# dempnm case file: every parameter with its unit, allowed range and default.\n"
                       "# SI units. Delete the lines you do not change.\n";
-    std::string section;
+    // Keys without a section first (TOML puts them before any [table]), then one [table] per
+    // section in order of first appearance: a table may not be opened twice.
+    std::vector<std::string> sections{""};
     for (const auto& s : schema_) {
         const auto dot = s.key.rfind('.');
         const std::string sec = dot == std::string::npos ? "" : s.key.substr(0, dot);
-        const std::string name = dot == std::string::npos ? s.key : s.key.substr(dot + 1);
-        if (sec != section) {
-            out += "\n[" + sec + "]\n";
-            section = sec;
+        if (std::find(sections.begin(), sections.end(), sec) == sections.end())
+            sections.push_back(sec);
+    }
+    for (const auto& section : sections) {
+        if (!section.empty()) out += "\n[" + section + "]\n";
+        for (const auto& s : schema_) {
+            const auto dot = s.key.rfind('.');
+            const std::string sec = dot == std::string::npos ? "" : s.key.substr(0, dot);
+            if (sec != section) continue;
+            const std::string name = dot == std::string::npos ? s.key : s.key.substr(dot + 1);
+            out += "# " + s.doc + " [" + s.unit + "]; " + allowed(s) + "\n";
+            out += name + " = ";
+            switch (s.kind) {
+            case ParamKind::number: out += fmt_number(numbers_.at(s.key)); break;
+            case ParamKind::integer: out += std::to_string(integer(s.key)); break;
+            case ParamKind::boolean: out += flag(s.key) ? "true" : "false"; break;
+            case ParamKind::text: out += toml_string(texts_.at(s.key)); break;
+            }
+            out += "\n";
         }
-        out += "# " + s.doc + " [" + s.unit + "]; " + allowed(s) + "\n";
-        out += name + " = ";
-        switch (s.kind) {
-        case ParamKind::number: out += fmt_number(numbers_.at(s.key)); break;
-        case ParamKind::integer: out += std::to_string(integer(s.key)); break;
-        case ParamKind::boolean: out += flag(s.key) ? "true" : "false"; break;
-        case ParamKind::text: out += "\"" + texts_.at(s.key) + "\""; break;
-        }
-        out += "\n";
     }
     return out;
 }

@@ -1,6 +1,7 @@
 #include "dempnm/core/progress.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <unistd.h>
 
@@ -17,14 +18,16 @@ Progress::~Progress() {
 std::string Progress::format_duration(double s) {
     char buf[32];
     if (!(s >= 0.0) || s > 3.6e7) return "?";
-    if (s >= 3600.0)
-        std::snprintf(buf, sizeof buf, "%dh%02dm", static_cast<int>(s / 3600.0),
-                      static_cast<int>(s / 60.0) % 60);
-    else if (s >= 60.0)
-        std::snprintf(buf, sizeof buf, "%dm%02ds", static_cast<int>(s / 60.0),
-                      static_cast<int>(s) % 60);
-    else
+    // Below a minute with one decimal, unless that rounds to "60.0s".
+    if (s < 59.95) {
         std::snprintf(buf, sizeof buf, "%.1fs", s);
+        return buf;
+    }
+    const long total = std::lround(s); // whole seconds
+    if (total < 3600)
+        std::snprintf(buf, sizeof buf, "%ldm%02lds", total / 60, total % 60);
+    else
+        std::snprintf(buf, sizeof buf, "%ldh%02ldm", total / 3600, total / 60 % 60);
     return buf;
 }
 

@@ -81,6 +81,9 @@ void read_case_text(const std::string& text, const std::string& name, ParamSet& 
 }
 
 void read_case_file(const std::filesystem::path& path, ParamSet& params) {
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec))
+        throw InputError(path.string() + ": is a folder, expected a TOML case file");
     std::ifstream in(path);
     if (!in) throw InputError(path.string() + ": cannot open case file");
     std::stringstream ss;

@@ -23,7 +23,7 @@ std::string json_string(const std::string& s) {
         default:
             if (static_cast<unsigned char>(c) < 0x20) {
                 char buf[8];
-                std::snprintf(buf, sizeof buf, "\\u%04x", c);
+                std::snprintf(buf, sizeof buf, "\\u%04x", static_cast<unsigned>(c));
                 out += buf;
             } else {
                 out += c;
@@ -61,7 +61,10 @@ JsonObject& JsonObject::add(const std::string& key, const JsonObject& value) {
 }
 JsonObject& JsonObject::add(const std::string& key, const std::vector<double>& values) {
     std::string s = "[";
-    for (std::size_t i = 0; i < values.size(); ++i) s += (i ? "," : "") + json_number(values[i]);
+    for (std::size_t i = 0; i < values.size(); ++i) {
+        if (i > 0) s += ',';
+        s += json_number(values[i]);
+    }
     items_.emplace_back(key, s + "]");
     nested_.push_back(false);
     return *this;

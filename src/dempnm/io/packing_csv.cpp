@@ -3,10 +3,12 @@
 #include "dempnm/core/error.hpp"
 #include "dempnm/io/atomic_file.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 
 namespace dempnm::io {
 namespace {
@@ -35,11 +37,15 @@ Packing read_packing_csv(const std::filesystem::path& path) {
     const std::string where = path.string();
     std::string line;
     std::size_t line_no = 0;
-    // Header.
-    while (std::getline(in, line)) {
+    // Header: the first non-blank line.
+    bool have_header = false;
+    while (!have_header && std::getline(in, line)) {
         ++line_no;
-        if (!trim(line).empty()) break;
+        have_header = !trim(line).empty();
     }
+    if (!have_header)
+        throw InputError(where + ":" + std::to_string(std::max<std::size_t>(line_no, 1)) +
+                         ": packing file is empty, expected the header 'x,y,z,r'");
     const auto header = split(line);
     if (header.size() < 4 || header[0] != "x" || header[1] != "y" || header[2] != "z" ||
         header[3] != "r")
@@ -62,6 +68,8 @@ Packing read_packing_csv(const std::filesystem::path& path) {
             const std::string& s = cells[c];
             const char* b = s.data();
             const char* e = s.data() + s.size();
+            // from_chars takes no leading '+', which other tools write ("%+e").
+            if (s.size() > 1 && s[0] == '+' && s[1] != '-' && s[1] != '+') ++b;
             auto [ptr, ec] = std::from_chars(b, e, v[c]);
             if (s.empty() || ec != std::errc() || ptr != e)
                 throw InputError(at + "column '" + header[c] + "' is '" + s +
@@ -76,11 +84,20 @@ Packing read_packing_csv(const std::filesystem::path& path) {
         p.radii.push_back(v[3]);
         for (std::size_t c = 4; c < ncol; ++c) p.extra_values[c - 4].push_back(v[c]);
     }
-    if (p.radii.empty()) throw InputError(where + ": packing file has no spheres");
+    if (p.radii.empty())
+        throw InputError(where + ":" + std::to_string(line_no) +
+                         ": packing file has no spheres after the header");
     return p;
 }
 
 void write_packing_csv(const std::filesystem::path& path, const Packing& p) {
+    if (p.centres.size() != p.radii.size() || p.extra_names.size() != p.extra_values.size())
+        throw std::invalid_argument("write_packing_csv: inconsistent packing sizes");
+    for (const auto& col : p.extra_values)
+        if (col.size() != p.size())
+            throw std::invalid_argument("write_packing_csv: an extra column has " +
+                                        std::to_string(col.size()) + " values for " +
+                                        std::to_string(p.size()) + " spheres");
     AtomicFile f(path);
     auto& out = f.stream();
     out << "x,y,z,r";

@@ -23,7 +23,8 @@ struct Packing {
 /// non-finite coordinate or a non-positive/non-finite radius, or an empty file.
 Packing read_packing_csv(const std::filesystem::path& path);
 
-/// Write a packing atomically with 17 significant digits (reads back bit for bit).
+/// Write a packing atomically with the shortest digits that read back bit for bit. Throws
+/// std::invalid_argument if the column sizes disagree.
 void write_packing_csv(const std::filesystem::path& path, const Packing& packing);
 
 } // namespace dempnm::io

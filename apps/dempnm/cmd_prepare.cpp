@@ -1,0 +1,152 @@
+// dempnm prepare [case.toml] [--particles N] [--seed S] --out DIR: the specimen of the paper
+// (gravity settling in a cylindrical mould, isotropic compression to 80 kPa at e = 0.66).
+#include "case_util.hpp"
+#include "commands.hpp"
+#include "dempnm/core/error.hpp"
+#include "dempnm/core/progress.hpp"
+#include "dempnm/dem/dem_parameters.hpp"
+#include "dempnm/io/atomic_file.hpp"
+#include "dempnm/io/checkpoint.hpp"
+#include "dempnm/io/dem_output.hpp"
+#include "dempnm/io/json.hpp"
+#include "dempnm/lab/specimen.hpp"
+
+#include <cmath>
+#include <cstdio>
+
+namespace dempnm::app {
+namespace {
+
+struct PrepareOptions {
+    std::string case_path;
+    std::int64_t particles = 0;
+    std::int64_t seed = -1;
+    int threads = 0;
+    std::string out;
+    bool quiet = false;
+};
+
+char buf[256];
+const char* fmt(const char* f, double a, double b, double c, double d, double e) {
+    std::snprintf(buf, sizeof buf, f, a, b, c, d, e);
+    return buf;
+}
+
+void run_prepare(const PrepareOptions& o) {
+    ParamSet params = load_case("prepare", o.case_path);
+    if (o.particles > 0) params.set_integer("specimen.particles", o.particles, "--particles");
+    if (o.seed >= 0) params.set_integer("specimen.seed", o.seed, "--seed");
+    const int threads = use_threads(o.threads);
+    const std::filesystem::path dir = o.out;
+    start_run_folder(dir, params, "prepare", threads);
+
+    const lab::SpecimenParams sp = lab::specimen_params(params);
+    dem::System sys;
+    dem::apply_dem_parameters(params, sys);
+    sys.contact.friction = sp.final_friction;
+    io::DemSnapshotSeries series(dir);
+    Progress progress("prepare", o.quiet);
+    std::int64_t last_snapshot = -1;
+    std::string last_stage;
+    auto observer = [&](const std::string& stage, const dem::System& s,
+                        const lab::SpecimenMeasures& m, double fraction) {
+        const bool new_stage = stage != last_stage;
+        if (new_stage || (sp.snapshot_interval > 0 &&
+                          s.step_count - last_snapshot >= sp.snapshot_interval)) {
+            series.write(s, s.time);
+            last_snapshot = s.step_count;
+            last_stage = stage;
+        }
+        progress.update(fraction, stage + " " +
+                                      fmt("sa=%.1f kPa sr=%.1f kPa e=%.4f mu=%.3f ufr=%.1e",
+                                          m.axial_stress / 1e3, m.radial_stress / 1e3,
+                                          m.void_ratio, s.contact.friction,
+                                          m.unbalanced_force_ratio) +
+                                      " step " + std::to_string(s.step_count));
+    };
+    const lab::PreparationReport rep =
+        lab::prepare_specimen(sp, sys, dem::particle_density(params), observer);
+    series.write(sys, sys.time);
+    io::write_packing_csv(dir / "packing.csv", io::packing_of(sys));
+    io::save_checkpoint(dir / "specimen.checkpoint", sys);
+
+    const auto& m = rep.final;
+    const bool e_ok = sp.target_void_ratio <= 0.0 ||
+                      std::abs(m.void_ratio - sp.target_void_ratio) <= sp.void_ratio_tolerance;
+    io::JsonObject grading;
+    grading.add("d10_m", rep.grading.d10)
+        .add("d30_m", rep.grading.d30)
+        .add("d50_m", rep.grading.d50)
+        .add("d60_m", rep.grading.d60)
+        .add("d_min_m", rep.grading.d_min)
+        .add("d_max_m", rep.grading.d_max)
+        .add("uniformity_coefficient", rep.grading.uniformity)
+        .add("curvature_coefficient", rep.grading.curvature);
+    std::vector<double> ladder_mu, ladder_e;
+    for (const auto& [mu, e] : rep.friction_ladder) {
+        ladder_mu.push_back(mu);
+        ladder_e.push_back(e);
+    }
+    io::JsonObject j;
+    j.add("particles", sys.particles.size())
+        .add("mould", sp.mould)
+        .add("void_ratio", m.void_ratio)
+        .add("porosity", m.porosity)
+        .add("axial_stress_Pa", m.axial_stress)
+        .add("radial_stress_Pa", m.radial_stress)
+        .add("target_stress_Pa", sp.target_stress)
+        .add("target_void_ratio", sp.target_void_ratio)
+        .add("void_ratio_on_target", e_ok)
+        .add("height_m", m.height)
+        .add("radius_m", m.radius)
+        .add("coordination_number", m.coordination)
+        .add("mechanical_coordination_number", m.mechanical_coordination)
+        .add("unbalanced_force_ratio", m.unbalanced_force_ratio)
+        .add("grading", grading)
+        .add("settling_gravity_m_s2", rep.gravity)
+        .add("settled_void_ratio", rep.settled_void_ratio)
+        .add("loosest_void_ratio", rep.loosest_void_ratio)
+        .add("compression_friction", rep.compression_friction)
+        .add("friction_ladder_mu", ladder_mu)
+        .add("friction_ladder_void_ratio", ladder_e)
+        .add("final_friction", sys.contact.friction)
+        .add("seed", params.integer("specimen.seed"))
+        .add("threads", threads)
+        .add("steps", rep.steps)
+        .add("settle_steps", rep.settle_steps)
+        .add("compression_steps", rep.compression_steps)
+        .add("relax_steps", rep.relax_steps)
+        .add("timestep_s", sys.dt)
+        .add("wall_seconds", rep.seconds);
+    io::write_text_file(dir / "summary.json", j.pretty() + "\n");
+    progress.finish(fmt("e=%.4f sa=%.1f kPa sr=%.1f kPa ufr=%.1e, %.0f s", m.void_ratio,
+                        m.axial_stress / 1e3, m.radial_stress / 1e3, m.unbalanced_force_ratio,
+                        rep.seconds));
+    std::printf("%s\n", j.line().c_str());
+    if (!e_ok)
+        throw NumericalError("the void ratio " + std::to_string(m.void_ratio) +
+                             " missed the target " + std::to_string(sp.target_void_ratio) +
+                             " by more than the tolerance; the specimen was written anyway");
+}
+
+} // namespace
+
+void register_prepare(CLI::App& app) {
+    auto o = std::make_shared<PrepareOptions>();
+    auto* cmd = app.add_subcommand(
+        "prepare", "Prepare a specimen: settle in a mould, compress isotropically to the target "
+                   "stress and void ratio");
+    cmd->add_option("case", o->case_path, "TOML case file (see 'dempnm print-defaults prepare')")
+        ->check(CLI::ExistingFile);
+    cmd->add_option("--particles", o->particles, "number of spheres (overrides the case)")
+        ->check(CLI::PositiveNumber);
+    cmd->add_option("--seed", o->seed, "random seed (overrides the case)")
+        ->check(CLI::NonNegativeNumber);
+    cmd->add_option("--threads", o->threads, "OpenMP threads (0 = all cores)")
+        ->check(CLI::NonNegativeNumber);
+    cmd->add_option("--out", o->out, "run folder")->required();
+    cmd->add_flag("--quiet", o->quiet, "no progress line");
+    cmd->callback([o] { run_prepare(*o); });
+}
+
+} // namespace dempnm::app

@@ -1,0 +1,42 @@
+#pragma once
+// Measurements on a System: stress (Love–Weber), coordination, unbalanced force, kinetic energy,
+// porosity. Internally tension is positive; soil-mechanics outputs are converted once in lab/.
+#include "dempnm/dem/system.hpp"
+
+namespace dempnm::dem {
+
+/// Love–Weber average stress of the contacts, σ = (1/V) Σ_c f^c ⊗ l^c [Pa], tension positive.
+/// Particle pairs contribute force-on-i ⊗ (x_j − x_i); wall contacts force ⊗ (contact − centre).
+/// `volume` is the volume the average refers to [m³].
+Mat3 love_weber_stress(const System& s, double volume, bool include_walls = true);
+
+/// Same for an arbitrary per-pair force (e.g. only the capillary part): `pair_force[k]` on i.
+Mat3 pair_stress(const System& s, const std::vector<Vec3>& pair_force, double volume);
+
+struct ContactCounts {
+    std::size_t particle_contacts = 0; ///< particle–particle pairs in contact
+    std::size_t wall_contacts = 0;
+    std::size_t rattlers = 0;          ///< particles with fewer than 2 contacts (walls included)
+    double coordination = 0.0;         ///< 2 N_c / N_p
+    double mechanical_coordination = 0.0; ///< (2 N_c + N_wall − N_1)/(N_p − N_0 − N_1) (Thornton 2000)
+};
+ContactCounts count_contacts(const System& s);
+
+/// Mean |resultant force| over free particles / mean |contact force| over contacts (YADE's
+/// unbalancedForce). 0 when there are no contacts.
+double unbalanced_force_ratio(const System& s);
+
+/// Σ ½ m v² + ½ I ω² with the inertial (density-scaled) masses [J].
+double kinetic_energy(const System& s);
+
+/// Solid volume of the spheres inside the slab lo ≤ (x·axis) ≤ hi [m³] (spherical caps cut exactly).
+double solid_volume_in_slab(const System& s, const Vec3& axis, double lo, double hi);
+
+/// Solid volume inside an axis-aligned box (caps cut at each face; corner/edge overlaps of a single
+/// sphere with two faces, which cannot occur for spheres smaller than the box, are not corrected).
+double solid_volume_in_box(const System& s, const Vec3& lo, const Vec3& hi);
+
+/// Total momentum Σ m_inertial v [kg m/s].
+Vec3 total_momentum(const System& s);
+
+} // namespace dempnm::dem

@@ -1,0 +1,30 @@
+#pragma once
+// The Verlet pair list: every particle pair (i < j) closer than r_i + r_j + skin, sorted by (i, j),
+// with the contact history (shear spring) of each pair and the results of the last step. Pair forces
+// are computed in parallel into these per-pair arrays and then summed per particle in a fixed order,
+// so the result does not depend on the thread count.
+#include "dempnm/core/types.hpp"
+
+#include <vector>
+
+namespace dempnm::dem {
+
+struct PairList {
+    std::vector<Index> i, j;      ///< i < j
+    std::vector<Vec3> shear;      ///< shear spring: shear force on i [N]
+    std::vector<Vec3> force;      ///< total force on i (contact + hook forces) [N]; on j it is −force
+    std::vector<Vec3> moment_arm; ///< n × F_shear; torque on i is r_i·this, on j r_j·this
+    std::vector<double> overlap;  ///< r_i + r_j − distance when in contact (> 0), else 0
+    std::vector<double> normal_stiffness; ///< kn of the contact, cached at build [N/m]
+
+    /// CSR: pairs with i == p are [first_begin[p], first_begin[p+1]).
+    std::vector<Index> first_begin;
+    /// CSR: pair indices with j == p are second_pairs[second_begin[p] .. second_begin[p+1]).
+    std::vector<Index> second_begin;
+    std::vector<Index> second_pairs;
+
+    std::size_t size() const { return i.size(); }
+    bool in_contact(std::size_t k) const { return overlap[k] > 0.0; }
+};
+
+} // namespace dempnm::dem

@@ -1,0 +1,533 @@
+#include "dempnm/dem/system.hpp"
+
+#include "dempnm/core/error.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <omp.h>
+
+namespace dempnm::dem {
+namespace {
+
+// Local (Cundall) damping of one component: F − α|F| sign(v)  (model-brief §4.3; sign(0) = 0).
+inline double damped(double f, double v, double alpha) {
+    return v > 0.0 ? f - alpha * std::abs(f) : (v < 0.0 ? f + alpha * std::abs(f) : f);
+}
+
+struct Grid {
+    Vec3 lo;
+    double cell = 1.0;
+    int nx = 1, ny = 1, nz = 1;
+    int coord(double x, double l, int n) const {
+        const int c = static_cast<int>((x - l) / cell);
+        return std::clamp(c, 0, n - 1);
+    }
+    int index(const Vec3& p) const {
+        return (coord(p.z(), lo.z(), nz) * ny + coord(p.y(), lo.y(), ny)) * nx +
+               coord(p.x(), lo.x(), nx);
+    }
+    std::size_t count() const {
+        return static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny) *
+               static_cast<std::size_t>(nz);
+    }
+};
+
+Grid make_grid(const ParticleStore& ps, double skin) {
+    Grid g;
+    Vec3 lo = ps.position[0], hi = ps.position[0];
+    double rmax = 0.0;
+    for (std::size_t p = 0; p < ps.size(); ++p) {
+        lo = lo.cwiseMin(ps.position[p]);
+        hi = hi.cwiseMax(ps.position[p]);
+        rmax = std::max(rmax, ps.radius[p]);
+    }
+    g.lo = lo;
+    g.cell = 2.0 * rmax + skin;
+    const Vec3 ext = hi - lo;
+    // Limit the cell count to a few per particle (a particle far away must not blow up memory).
+    const double max_cells = 8.0 * static_cast<double>(ps.size()) + 64.0;
+    for (;;) {
+        g.nx = std::max(1, static_cast<int>(ext.x() / g.cell) + 1);
+        g.ny = std::max(1, static_cast<int>(ext.y() / g.cell) + 1);
+        g.nz = std::max(1, static_cast<int>(ext.z() / g.cell) + 1);
+        if (static_cast<double>(g.count()) <= max_cells) break;
+        g.cell *= 1.5;
+    }
+    return g;
+}
+
+/// Counting sort of particles into cells; returns cell_begin (size cells+1) and the particle list.
+void bin_particles(const ParticleStore& ps, const Grid& g, std::vector<int>& cell_of,
+                   std::vector<Index>& cell_begin, std::vector<Index>& cell_particles) {
+    const std::size_t n = ps.size();
+    cell_of.resize(n);
+    cell_begin.assign(g.count() + 1, 0);
+    for (std::size_t p = 0; p < n; ++p) {
+        cell_of[p] = g.index(ps.position[p]);
+        ++cell_begin[static_cast<std::size_t>(cell_of[p]) + 1];
+    }
+    for (std::size_t c = 0; c < g.count(); ++c) cell_begin[c + 1] += cell_begin[c];
+    cell_particles.resize(n);
+    std::vector<Index> fill(cell_begin.begin(), cell_begin.end() - 1);
+    for (std::size_t p = 0; p < n; ++p)
+        cell_particles[static_cast<std::size_t>(fill[static_cast<std::size_t>(cell_of[p])]++)] =
+            static_cast<Index>(p);
+}
+
+/// Carry contact history from an old candidate list to a new one (both sorted by particle).
+void carry_wall_history(WallContacts& wc, std::vector<Index> fresh) {
+    std::vector<Vec3> shear(fresh.size(), Vec3::Zero());
+    std::size_t a = 0;
+    for (std::size_t b = 0; b < fresh.size(); ++b) {
+        while (a < wc.particle.size() && wc.particle[a] < fresh[b]) ++a;
+        if (a < wc.particle.size() && wc.particle[a] == fresh[b]) shear[b] = wc.shear[a];
+    }
+    wc.particle = std::move(fresh);
+    wc.shear = std::move(shear);
+    wc.force.assign(wc.particle.size(), Vec3::Zero());
+    wc.overlap.assign(wc.particle.size(), 0.0);
+}
+
+} // namespace
+
+double System::skin() const {
+    if (neighbours.skin > 0.0) return neighbours.skin;
+    double rmin = particles.radius.empty() ? 1.0 : particles.radius[0];
+    for (double r : particles.radius) rmin = std::min(rmin, r);
+    return 0.3 * rmin;
+}
+
+void System::rebuild_neighbours() {
+    const std::size_t n = particles.size();
+    if (n == 0) {
+        pairs = PairList{};
+        list_valid = true;
+        return;
+    }
+    for (std::size_t p = 0; p < n; ++p)
+        if (!particles.position[p].allFinite())
+            throw NumericalError("particle " + std::to_string(particles.id[p]) +
+                                 " has a non-finite position at step " +
+                                 std::to_string(step_count));
+    const double sk = skin();
+    Grid grid = make_grid(particles, sk);
+    std::vector<int> cell_of;
+    std::vector<Index> cell_begin, cell_particles;
+    bin_particles(particles, grid, cell_of, cell_begin, cell_particles);
+
+    // Old pairs, to carry the shear history across the rebuild.
+    std::vector<Index> old_i = std::move(pairs.i), old_j = std::move(pairs.j);
+    std::vector<Vec3> old_shear = std::move(pairs.shear);
+
+    // Periodically re-sort the particles in cell order for cache locality.
+    if (neighbours.resort_interval > 0 && rebuild_count % neighbours.resort_interval == 0) {
+        std::vector<Index> order(cell_particles); // cell-major, index order inside a cell
+        std::vector<Index> inverse(n);
+        for (std::size_t k = 0; k < n; ++k) inverse[static_cast<std::size_t>(order[k])] = static_cast<Index>(k);
+        particles.permute(order);
+        for (std::size_t k = 0; k < old_i.size(); ++k) {
+            Index a = inverse[static_cast<std::size_t>(old_i[k])];
+            Index b = inverse[static_cast<std::size_t>(old_j[k])];
+            if (a > b) {
+                std::swap(a, b);
+                old_shear[k] = -old_shear[k];
+            }
+            old_i[k] = a;
+            old_j[k] = b;
+        }
+        std::vector<std::size_t> idx(old_i.size());
+        std::iota(idx.begin(), idx.end(), std::size_t{0});
+        std::sort(idx.begin(), idx.end(), [&](std::size_t x, std::size_t y) {
+            return old_i[x] != old_i[y] ? old_i[x] < old_i[y] : old_j[x] < old_j[y];
+        });
+        std::vector<Index> si(idx.size()), sj(idx.size());
+        std::vector<Vec3> ss(idx.size());
+        for (std::size_t k = 0; k < idx.size(); ++k) {
+            si[k] = old_i[idx[k]];
+            sj[k] = old_j[idx[k]];
+            ss[k] = old_shear[idx[k]];
+        }
+        old_i.swap(si);
+        old_j.swap(sj);
+        old_shear.swap(ss);
+        for (auto& w : planes)
+            for (auto& p : w.contacts.particle) p = inverse[static_cast<std::size_t>(p)];
+        for (auto& c : cylinders)
+            for (auto& p : c.contacts.particle) p = inverse[static_cast<std::size_t>(p)];
+        auto resort_wall = [](WallContacts& wc) {
+            std::vector<std::size_t> id(wc.particle.size());
+            std::iota(id.begin(), id.end(), std::size_t{0});
+            std::sort(id.begin(), id.end(),
+                      [&](std::size_t x, std::size_t y) { return wc.particle[x] < wc.particle[y]; });
+            WallContacts out;
+            for (std::size_t k : id) {
+                out.particle.push_back(wc.particle[k]);
+                out.shear.push_back(wc.shear[k]);
+            }
+            wc = std::move(out);
+        };
+        for (auto& w : planes) resort_wall(w.contacts);
+        for (auto& c : cylinders) resort_wall(c.contacts);
+        bin_particles(particles, grid, cell_of, cell_begin, cell_particles);
+    }
+    std::vector<Index> old_begin(n + 1, 0);
+    for (Index a : old_i) ++old_begin[static_cast<std::size_t>(a) + 1];
+    for (std::size_t p = 0; p < n; ++p) old_begin[p + 1] += old_begin[p];
+
+    // Candidate pairs, built per contiguous chunk of particles and concatenated in order: the list
+    // is sorted by (i, j) whatever the thread count.
+    const int nthreads = omp_get_max_threads();
+    std::vector<std::vector<Index>> chunk_j(static_cast<std::size_t>(nthreads));
+    std::vector<Index> count(n, 0);
+    const auto& pos = particles.position;
+    const auto& rad = particles.radius;
+#pragma omp parallel num_threads(nthreads)
+    {
+        const int t = omp_get_thread_num();
+        const std::size_t lo = n * static_cast<std::size_t>(t) / static_cast<std::size_t>(nthreads);
+        const std::size_t hi = n * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(nthreads);
+        auto& out = chunk_j[static_cast<std::size_t>(t)];
+        out.clear();
+        std::vector<Index> local;
+        for (std::size_t a = lo; a < hi; ++a) {
+            local.clear();
+            const Vec3& xa = pos[a];
+            const int cx = grid.coord(xa.x(), grid.lo.x(), grid.nx);
+            const int cy = grid.coord(xa.y(), grid.lo.y(), grid.ny);
+            const int cz = grid.coord(xa.z(), grid.lo.z(), grid.nz);
+            for (int z = std::max(0, cz - 1); z <= std::min(grid.nz - 1, cz + 1); ++z)
+                for (int y = std::max(0, cy - 1); y <= std::min(grid.ny - 1, cy + 1); ++y)
+                    for (int x = std::max(0, cx - 1); x <= std::min(grid.nx - 1, cx + 1); ++x) {
+                        const std::size_t c = static_cast<std::size_t>((z * grid.ny + y) * grid.nx + x);
+                        for (Index q = cell_begin[c]; q < cell_begin[c + 1]; ++q) {
+                            const Index b = cell_particles[static_cast<std::size_t>(q)];
+                            if (static_cast<std::size_t>(b) <= a) continue;
+                            const double reach = rad[a] + rad[static_cast<std::size_t>(b)] + sk;
+                            if ((pos[static_cast<std::size_t>(b)] - xa).squaredNorm() < reach * reach)
+                                local.push_back(b);
+                        }
+                    }
+            std::sort(local.begin(), local.end());
+            count[a] = static_cast<Index>(local.size());
+            out.insert(out.end(), local.begin(), local.end());
+        }
+    }
+    PairList pl;
+    pl.first_begin.assign(n + 1, 0);
+    for (std::size_t p = 0; p < n; ++p) pl.first_begin[p + 1] = pl.first_begin[p] + count[p];
+    const std::size_t np = static_cast<std::size_t>(pl.first_begin[n]);
+    pl.j.reserve(np);
+    for (const auto& c : chunk_j) pl.j.insert(pl.j.end(), c.begin(), c.end());
+    pl.i.resize(np);
+    pl.shear.assign(np, Vec3::Zero());
+    pl.force.assign(np, Vec3::Zero());
+    pl.moment_arm.assign(np, Vec3::Zero());
+    pl.overlap.assign(np, 0.0);
+    pl.normal_stiffness.resize(np);
+#pragma omp parallel for schedule(static)
+    for (std::size_t a = 0; a < n; ++a) {
+        Index q = old_begin[a];
+        const Index qend = old_begin[a + 1];
+        for (Index k = pl.first_begin[a]; k < pl.first_begin[a + 1]; ++k) {
+            const std::size_t kk = static_cast<std::size_t>(k);
+            pl.i[kk] = static_cast<Index>(a);
+            const Index b = pl.j[kk];
+            pl.normal_stiffness[kk] =
+                pair_normal_stiffness(contact.youngs_modulus, rad[a], rad[static_cast<std::size_t>(b)]);
+            while (q < qend && old_j[static_cast<std::size_t>(q)] < b) ++q;
+            if (q < qend && old_j[static_cast<std::size_t>(q)] == b)
+                pl.shear[kk] = old_shear[static_cast<std::size_t>(q)];
+        }
+    }
+    // Second-occurrence CSR (pairs where p is j), in ascending pair order.
+    pl.second_begin.assign(n + 1, 0);
+    for (Index b : pl.j) ++pl.second_begin[static_cast<std::size_t>(b) + 1];
+    for (std::size_t p = 0; p < n; ++p) pl.second_begin[p + 1] += pl.second_begin[p];
+    pl.second_pairs.resize(np);
+    {
+        std::vector<Index> fill(pl.second_begin.begin(), pl.second_begin.end() - 1);
+        for (std::size_t k = 0; k < np; ++k)
+            pl.second_pairs[static_cast<std::size_t>(fill[static_cast<std::size_t>(pl.j[k])]++)] =
+                static_cast<Index>(k);
+    }
+    pairs = std::move(pl);
+
+    // Wall candidates.
+    for (auto& w : planes) {
+        std::vector<Index> fresh;
+        for (std::size_t p = 0; p < n; ++p)
+            if ((pos[p] - w.point).dot(w.normal) - rad[p] < sk) fresh.push_back(static_cast<Index>(p));
+        carry_wall_history(w.contacts, std::move(fresh));
+        w.displacement_since_build = Vec3::Zero();
+    }
+    for (auto& c : cylinders) {
+        std::vector<Index> fresh;
+        for (std::size_t p = 0; p < n; ++p) {
+            const double rho = std::hypot(pos[p].x() - c.cx, pos[p].y() - c.cy);
+            if (c.radius - rho - rad[p] < sk) fresh.push_back(static_cast<Index>(p));
+        }
+        carry_wall_history(c.contacts, std::move(fresh));
+        c.radius_at_build = c.radius;
+    }
+    position_at_build = particles.position;
+    ext_force_.assign(n, Vec3::Zero());
+    ext_torque_.assign(n, Vec3::Zero());
+    max_displacement2_ = 0.0;
+    ++rebuild_count;
+    list_valid = true;
+}
+
+bool System::needs_rebuild() const {
+    if (!list_valid || position_at_build.size() != particles.size()) return true;
+    const double sk = skin();
+    const double d = std::sqrt(max_displacement2_);
+    if (2.0 * d > sk) return true;
+    double wall = 0.0;
+    for (const auto& w : planes) wall = std::max(wall, std::abs(w.displacement_since_build.dot(w.normal)));
+    for (const auto& c : cylinders) wall = std::max(wall, std::abs(c.radius - c.radius_at_build));
+    return d + wall > sk;
+}
+
+void System::ensure_list() {
+    if (needs_rebuild()) rebuild_neighbours();
+}
+
+double System::critical_timestep() const {
+    const std::size_t n = particles.size();
+    if (n == 0) return 0.0;
+    // Per particle: K = Σ (kn + (1 + m r²/I) ks) over its contacts, the stiffest mode of each contact
+    // (normal, and tangential with rotation). dt = safety·√2·min sqrt(m_inertial/K)
+    // (model-brief §4.4; √2 from the two-body/Gershgorin bound).
+    std::vector<double> k(n, 0.0);
+    const double shear_factor = 3.5 / contact.stiffness_ratio;
+    for (std::size_t q = 0; q < pairs.size(); ++q) {
+        if (!pairs.in_contact(q)) continue;
+        const double kk = pairs.normal_stiffness[q] * (1.0 + shear_factor);
+        k[static_cast<std::size_t>(pairs.i[q])] += kk;
+        k[static_cast<std::size_t>(pairs.j[q])] += kk;
+    }
+    const double kw = wall_contact.normal_stiffness * (1.0 + 3.5 / wall_contact.stiffness_ratio);
+    for (const auto& w : planes)
+        for (std::size_t c = 0; c < w.contacts.particle.size(); ++c)
+            if (w.contacts.overlap[c] > 0.0) k[static_cast<std::size_t>(w.contacts.particle[c])] += kw;
+    for (const auto& cy : cylinders)
+        for (std::size_t c = 0; c < cy.contacts.particle.size(); ++c)
+            if (cy.contacts.overlap[c] > 0.0) k[static_cast<std::size_t>(cy.contacts.particle[c])] += kw;
+    double best = 1e300;
+    for (std::size_t p = 0; p < n; ++p) {
+        double kp = k[p];
+        if (kp <= 0.0) // a free particle: assume one contact with an equal sphere
+            kp = pair_normal_stiffness(contact.youngs_modulus, particles.radius[p],
+                                       particles.radius[p]) * (1.0 + shear_factor);
+        best = std::min(best, particles.mass[p] * integrator.density_scale / kp);
+    }
+    return integrator.timestep_safety * std::sqrt(2.0 * best);
+}
+
+void System::compute_wall_forces() {
+    const auto& pos = particles.position;
+    const auto& vel = particles.velocity;
+    const auto& omg = particles.angular_velocity;
+    const auto& rad = particles.radius;
+    const double kn = wall_contact.normal_stiffness;
+    const double ks = kn / wall_contact.stiffness_ratio;
+    const double mu = wall_contact.friction;
+    // One wall at a time (a particle may touch two walls); candidates of one wall are distinct.
+    auto contact_one = [&](WallContacts& wc, std::size_t c, const Vec3& n, double overlap,
+                           const Vec3& wall_velocity) {
+        const std::size_t p = static_cast<std::size_t>(wc.particle[c]);
+        if (overlap <= 0.0) {
+            wc.shear[c].setZero();
+            wc.force[c].setZero();
+            wc.overlap[c] = 0.0;
+            return;
+        }
+        const Vec3 vrel = wall_velocity - (vel[p] + omg[p].cross(rad[p] * n));
+        const ContactForce f = linear_contact_force(kn, ks, mu, n, overlap, vrel, dt, wc.shear[c]);
+        wc.shear[c] = f.shear;
+        wc.force[c] = f.force;
+        wc.overlap[c] = overlap;
+        ext_force_[p] += f.force;
+        ext_torque_[p] += rad[p] * n.cross(f.shear);
+    };
+    for (auto& w : planes) {
+        auto& wc = w.contacts;
+        const Vec3 n = -w.normal; // from the particle towards the wall
+#pragma omp parallel for schedule(static)
+        for (std::size_t c = 0; c < wc.particle.size(); ++c) {
+            const std::size_t p = static_cast<std::size_t>(wc.particle[c]);
+            const double overlap = rad[p] - (pos[p] - w.point).dot(w.normal);
+            contact_one(wc, c, n, overlap, w.velocity);
+        }
+        Vec3 total = Vec3::Zero();
+        double fn = 0.0;
+        int count = 0;
+        for (std::size_t c = 0; c < wc.particle.size(); ++c) {
+            if (wc.overlap[c] <= 0.0) continue;
+            total -= wc.force[c];
+            fn += kn * wc.overlap[c];
+            ++count;
+        }
+        w.force = total;
+        w.normal_force = fn;
+        w.contact_count = count;
+        w.stiffness = kn * count;
+    }
+    for (auto& cy : cylinders) {
+        auto& wc = cy.contacts;
+#pragma omp parallel for schedule(static)
+        for (std::size_t c = 0; c < wc.particle.size(); ++c) {
+            const std::size_t p = static_cast<std::size_t>(wc.particle[c]);
+            const Vec3 radial(pos[p].x() - cy.cx, pos[p].y() - cy.cy, 0.0);
+            const double rho = radial.norm();
+            const Vec3 n = rho > 0.0 ? Vec3(radial / rho) : Vec3(Vec3::UnitX());
+            const double overlap = rho + rad[p] - cy.radius;
+            contact_one(wc, c, n, overlap, cy.radial_velocity * n);
+        }
+        double fn = 0.0;
+        int count = 0;
+        for (std::size_t c = 0; c < wc.particle.size(); ++c) {
+            if (wc.overlap[c] <= 0.0) continue;
+            fn += kn * wc.overlap[c];
+            ++count;
+        }
+        cy.radial_force = fn;
+        cy.contact_count = count;
+        cy.stiffness = kn * count;
+    }
+}
+
+void System::compute_pair_forces() {
+    const auto& pos = particles.position;
+    const auto& vel = particles.velocity;
+    const auto& omg = particles.angular_velocity;
+    const auto& rad = particles.radius;
+    const double mu = contact.friction;
+    const double inv_ratio = 1.0 / contact.stiffness_ratio;
+    const double h = dt;
+    const std::size_t np = pairs.size();
+    const Index* pi = pairs.i.data();
+    const Index* pj = pairs.j.data();
+#pragma omp parallel for schedule(static)
+    for (std::size_t k = 0; k < np; ++k) {
+        const std::size_t a = static_cast<std::size_t>(pi[k]);
+        const std::size_t b = static_cast<std::size_t>(pj[k]);
+        const Vec3 d = pos[b] - pos[a];
+        const double rs = rad[a] + rad[b];
+        const double d2 = d.squaredNorm();
+        if (d2 >= rs * rs) {
+            // Reset a pair that was in contact, or that a hook loaded, last step.
+            if (pairs.overlap[k] != 0.0 || pairs.force[k].squaredNorm() != 0.0) {
+                pairs.overlap[k] = 0.0;
+                pairs.shear[k].setZero();
+                pairs.force[k].setZero();
+                pairs.moment_arm[k].setZero();
+            }
+            continue;
+        }
+        const double dist = std::sqrt(d2);
+        const Vec3 n = d / dist;
+        const double kn = pairs.normal_stiffness[k];
+        const Vec3 vrel = (vel[b] - vel[a]) - (rad[a] * omg[a] + rad[b] * omg[b]).cross(n);
+        const ContactForce f =
+            linear_contact_force(kn, kn * inv_ratio, mu, n, rs - dist, vrel, h, pairs.shear[k]);
+        pairs.shear[k] = f.shear;
+        pairs.force[k] = f.force;
+        pairs.moment_arm[k] = n.cross(f.shear);
+        pairs.overlap[k] = rs - dist;
+    }
+}
+
+void System::integrate() {
+    const std::size_t n = particles.size();
+    auto& pos = particles.position;
+    auto& vel = particles.velocity;
+    auto& omg = particles.angular_velocity;
+    const auto& rad = particles.radius;
+    const double alpha = integrator.local_damping;
+    const double scale = integrator.density_scale;
+    const Vec3 g = integrator.gravity;
+    const double h = dt;
+    double max_d2 = 0.0;
+#pragma omp parallel for schedule(static) reduction(max : max_d2)
+    for (std::size_t p = 0; p < n; ++p) {
+        Vec3 f = ext_force_[p];
+        Vec3 arm = Vec3::Zero();
+        for (Index k = pairs.first_begin[p]; k < pairs.first_begin[p + 1]; ++k) {
+            f += pairs.force[static_cast<std::size_t>(k)];
+            arm += pairs.moment_arm[static_cast<std::size_t>(k)];
+        }
+        for (Index q = pairs.second_begin[p]; q < pairs.second_begin[p + 1]; ++q) {
+            const std::size_t k = static_cast<std::size_t>(pairs.second_pairs[static_cast<std::size_t>(q)]);
+            f -= pairs.force[k];
+            arm += pairs.moment_arm[k];
+        }
+        f += particles.mass[p] * g;
+        const Vec3 t = ext_torque_[p] + rad[p] * arm;
+        particles.force[p] = f;
+        particles.torque[p] = t;
+        ext_force_[p].setZero();
+        ext_torque_[p].setZero();
+        if (!particles.fixed[p]) {
+            const double inv_m = 1.0 / (particles.mass[p] * scale);
+            const double inv_i = 1.0 / (particles.inertia[p] * scale);
+            for (int c = 0; c < 3; ++c) {
+                vel[p][c] += h * inv_m * damped(f[c], vel[p][c], alpha);
+                omg[p][c] += h * inv_i * damped(t[c], omg[p][c], alpha);
+            }
+        }
+        pos[p] += h * vel[p];
+        max_d2 = std::max(max_d2, (pos[p] - position_at_build[p]).squaredNorm());
+    }
+    max_displacement2_ = max_d2;
+}
+
+void System::update_walls() {
+    const double kn = wall_contact.normal_stiffness;
+    for (auto& w : planes) {
+        if (w.control == WallControl::servo) {
+            // v = G (F_target − F_contact) along the inward normal, G = α/(K_c dt) (PFC wall servo).
+            const double target = w.servo.target_stress * w.area;
+            const double gain = w.servo.gain / (std::max(w.stiffness, kn) * dt);
+            const double v = std::clamp(gain * (target - w.normal_force), -w.servo.max_speed,
+                                        w.servo.max_speed);
+            w.velocity = v * w.normal;
+        }
+        w.point += dt * w.velocity;
+        w.displacement_since_build += dt * w.velocity;
+    }
+    for (auto& c : cylinders) {
+        if (c.control == WallControl::servo) {
+            const double target = c.servo.target_stress * c.area();
+            const double gain = c.servo.gain / (std::max(c.stiffness, kn) * dt);
+            c.radial_velocity = -std::clamp(gain * (target - c.radial_force), -c.servo.max_speed,
+                                            c.servo.max_speed);
+        }
+        c.radius += dt * c.radial_velocity;
+    }
+}
+
+void System::step() {
+    if (particles.size() == 0) return;
+    ensure_list();
+    if (integrator.fixed_timestep > 0.0)
+        dt = integrator.fixed_timestep;
+    else if (dt <= 0.0 || (integrator.timestep_interval > 0 &&
+                           step_count % integrator.timestep_interval == 0))
+        dt = critical_timestep();
+    compute_wall_forces();
+    for (ForceHook* h : hooks_) h->add_particle_forces(particles, ext_force_, ext_torque_);
+    compute_pair_forces();
+    for (ForceHook* h : hooks_) h->add_pair_forces(particles, pairs);
+    integrate();
+    update_walls();
+    ++step_count;
+    time += dt;
+}
+
+void System::run(std::int64_t n) {
+    for (std::int64_t s = 0; s < n; ++s) step();
+}
+
+} // namespace dempnm::dem

@@ -1,0 +1,88 @@
+#pragma once
+// The DEM engine: particles, walls, the Verlet pair list with contact history, and the leap-frog
+// integrator with local (Cundall) damping. It only sequences the physics; the kernels are pure
+// functions (contact_law.hpp) and the measurements free functions (measure.hpp).
+#include "dempnm/dem/contact_law.hpp"
+#include "dempnm/dem/force_hook.hpp"
+#include "dempnm/dem/pair_list.hpp"
+#include "dempnm/dem/particles.hpp"
+#include "dempnm/dem/walls.hpp"
+
+#include <cstdint>
+#include <vector>
+
+namespace dempnm::dem {
+
+struct IntegratorParams {
+    double local_damping = 0.7;   ///< α of Cundall's local damping [-]
+    Vec3 gravity = Vec3::Zero();  ///< [m/s²]
+    double density_scale = 1.0;   ///< inertial mass = mass · density_scale [-]
+    double timestep_safety = 0.8; ///< dt = safety · min sqrt(m/K) [-]
+    double fixed_timestep = 0.0;  ///< > 0: use this dt [s] instead of the automatic one
+    int timestep_interval = 100;  ///< steps between automatic timestep updates
+};
+
+struct NeighbourParams {
+    double skin = 0.0;        ///< Verlet skin [m]; 0: 0.3 × the smallest radius
+    int resort_interval = 20; ///< re-sort particles in space every this many list rebuilds
+};
+
+class System {
+  public:
+    // --- state (public so that io/ can checkpoint it and lab/ can drive it) ---
+    ParticleStore particles;
+    std::vector<PlaneWall> planes;
+    std::vector<CylinderWall> cylinders;
+    PairList pairs;
+    ContactParams contact;
+    WallContactParams wall_contact;
+    IntegratorParams integrator;
+    NeighbourParams neighbours;
+
+    std::int64_t step_count = 0;
+    double time = 0.0;
+    double dt = 0.0;
+    std::int64_t rebuild_count = 0;
+    std::vector<Vec3> position_at_build; ///< positions at the last Verlet build
+    bool list_valid = false;
+
+    // --- running ---
+    /// Advance n steps.
+    void run(std::int64_t n);
+    /// One step: forces at x(t), then v(t+dt/2), x(t+dt), walls moved and servoed.
+    void step();
+    /// Rebuild the Verlet list now (keeps contact history).
+    void rebuild_neighbours();
+    /// Automatic critical timestep from the current contacts (model-brief §4.4).
+    double critical_timestep() const;
+
+    void add_hook(ForceHook* hook) { hooks_.push_back(hook); }
+    void clear_hooks() { hooks_.clear(); }
+
+    /// Skin actually used [m].
+    double skin() const;
+
+  private:
+    void ensure_list();
+    void compute_wall_forces();
+    void compute_pair_forces();
+    void integrate();
+    void update_walls();
+    bool needs_rebuild() const;
+    std::vector<ForceHook*> hooks_;
+    std::vector<Vec3> ext_force_, ext_torque_; ///< wall and hook forces of the current step
+    double max_displacement2_ = 0.0; ///< max |x − x_build|² after the last step
+
+  public:
+    /// Largest displacement since the last Verlet build squared [m²] (checkpointed).
+    double max_displacement2() const { return max_displacement2_; }
+    void set_max_displacement2(double v) { max_displacement2_ = v; }
+};
+
+/// Contact stiffness used by the engine for a pair.
+inline double pair_kn(const System& s, Index a, Index b) {
+    return pair_normal_stiffness(s.contact.youngs_modulus, s.particles.radius[a],
+                                 s.particles.radius[b]);
+}
+
+} // namespace dempnm::dem

@@ -1,0 +1,31 @@
+#pragma once
+// Restart files of the DEM state (style anchors C6 "Checkpoints"). A checkpoint holds the whole
+// dem::System (particles, walls with their servo state and contact history, the Verlet pair list
+// with its shear springs, every parameter, the step counters and the timestep), so that N steps +
+// save + load into a fresh System + N steps is bit-identical to 2N steps. Force hooks are not
+// state: the caller adds them again after loading.
+//
+// Layout (docs/file-formats.md, section "Checkpoint"): little-endian binary, an 8-byte magic,
+// a format version, the payload length, the payload (tagged sections) and an FNV-1a 64 checksum
+// of the payload. Every problem found when reading throws dempnm::InputError naming the file and
+// what was expected; the System is left untouched in that case.
+#include "dempnm/dem/system.hpp"
+
+#include <cstdint>
+#include <filesystem>
+
+namespace dempnm::io {
+
+/// Format version written by save_checkpoint; load_checkpoint reads this version only.
+inline constexpr std::uint32_t checkpoint_format_version = 1;
+
+/// Write the whole state of `s` to `file` (atomically, io/atomic_file). Throws InputError if the
+/// file cannot be written.
+void save_checkpoint(const std::filesystem::path& file, const dem::System& s);
+
+/// Replace the state of `s` by the one stored in `file`. Hooks of `s` are kept as they are. Throws
+/// InputError (file name, what was wrong) on a missing file, a wrong magic, an unknown version, a
+/// truncated file, a bad checksum or inconsistent contents; `s` is then unchanged.
+void load_checkpoint(const std::filesystem::path& file, dem::System& s);
+
+} // namespace dempnm::io

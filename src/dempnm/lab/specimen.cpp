@@ -1,0 +1,429 @@
+#include "dempnm/lab/specimen.hpp"
+
+#include "dempnm/core/error.hpp"
+#include "dempnm/core/timer.hpp"
+#include "dempnm/dem/measure.hpp"
+#include "dempnm/lab/cloud.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <fstream>
+#include <sstream>
+
+namespace dempnm::lab {
+
+using dem::System;
+
+std::vector<ParamSpec> specimen_schema() {
+    return {
+        integer_param("specimen.particles", 20258, 10, 10000000, "number of spheres"),
+        number_param("specimen.d_min", "m", 11.7e-6, 1e-9, 10.0, "smallest diameter (uniform grading)"),
+        number_param("specimen.d_max", "m", 34.5e-6, 1e-9, 10.0, "largest diameter (uniform grading)"),
+        text_param("specimen.grading_curve", "", {},
+                   "CSV grading curve 'diameter_m,percent_passing' (by mass); empty = uniform"),
+        text_param("specimen.mould", "cylinder", {"cylinder", "box"},
+                   "cylindrical mould or cuboid box with six walls"),
+        number_param("specimen.aspect_ratio", "-", 2.0, 0.2, 10.0,
+                     "final height / diameter (box: height / width)"),
+        number_param("specimen.loose_solid_fraction", "-", 0.30, 0.05, 0.45,
+                     "solid fraction of the generated loose cloud"),
+        integer_param("specimen.seed", 1, 0, 9007199254740991, "random seed"),
+        number_param("settling.gravity_scale", "-", 2.0e4, 0.0, 1e9,
+                     "settling gravity = this x 9.81 m/s^2 (real gravity is negligible at 10 um)"),
+        number_param("settling.unbalanced_force_ratio", "-", 0.02, 1e-6, 1.0,
+                     "settling ends below this unbalanced-force ratio"),
+        number_param("compression.target_stress", "Pa", 80e3, 1.0, 1e9,
+                     "isotropic stress (top platen and mould)"),
+        number_param("compression.target_void_ratio", "-", 0.66, 0.0, 5.0,
+                     "void ratio to reach by lowering friction; 0 = densest (friction 0)"),
+        number_param("compression.void_ratio_tolerance", "-", 0.01, 1e-4, 1.0,
+                     "allowed |e - target|"),
+        number_param("compression.stress_tolerance", "Pa", 2e3, 1e-3, 1e9,
+                     "allowed |stress - target| at equilibrium"),
+        number_param("compression.final_unbalanced_force_ratio", "-", 1e-3, 1e-7, 1.0,
+                     "relaxation ends below this unbalanced-force ratio"),
+        number_param("compression.final_friction", "-", 0.5, 0.0, 10.0,
+                     "inter-particle friction restored after compression"),
+        number_param("compression.max_strain_rate", "1/s", 200.0, 1e-6, 1e9,
+                     "cap on the servo walls' speed / specimen size"),
+        integer_param("run.max_steps", 20000000, 1, 4000000000000, "step limit of the whole preparation"),
+        integer_param("output.snapshot_interval", 20000, 0, 4000000000000,
+                      "steps between ParaView snapshots (0 = at stage ends only)"),
+    };
+}
+
+SpecimenParams specimen_params(const ParamSet& p) {
+    SpecimenParams s;
+    s.particles = p.integer("specimen.particles");
+    s.d_min = p.number("specimen.d_min");
+    s.d_max = p.number("specimen.d_max");
+    if (s.d_min > s.d_max)
+        throw InputError("specimen.d_min = " + std::to_string(s.d_min) +
+                         " is larger than specimen.d_max = " + std::to_string(s.d_max));
+    s.grading_curve = p.text("specimen.grading_curve");
+    s.mould = p.text("specimen.mould");
+    s.aspect_ratio = p.number("specimen.aspect_ratio");
+    s.loose_solid_fraction = p.number("specimen.loose_solid_fraction");
+    s.seed = static_cast<std::uint64_t>(p.integer("specimen.seed"));
+    s.gravity_scale = p.number("settling.gravity_scale");
+    s.settle_unbalanced_force_ratio = p.number("settling.unbalanced_force_ratio");
+    s.target_stress = p.number("compression.target_stress");
+    s.target_void_ratio = p.number("compression.target_void_ratio");
+    s.void_ratio_tolerance = p.number("compression.void_ratio_tolerance");
+    s.stress_tolerance = p.number("compression.stress_tolerance");
+    s.final_unbalanced_force_ratio = p.number("compression.final_unbalanced_force_ratio");
+    s.final_friction = p.number("compression.final_friction");
+    s.max_strain_rate = p.number("compression.max_strain_rate");
+    s.max_steps = p.integer("run.max_steps");
+    s.snapshot_interval = p.integer("output.snapshot_interval");
+    return s;
+}
+
+std::vector<GradingPoint> read_grading_curve(const std::string& path) {
+    std::ifstream in(path);
+    if (!in) throw InputError(path + ": cannot open grading curve");
+    std::string line;
+    std::size_t no = 0;
+    std::vector<GradingPoint> curve;
+    bool header = false;
+    while (std::getline(in, line)) {
+        ++no;
+        if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+        if (!header) {
+            if (line.rfind("diameter_m,percent_passing", 0) != 0)
+                throw InputError(path + ":" + std::to_string(no) + ": header is '" + line +
+                                 "', expected 'diameter_m,percent_passing'");
+            header = true;
+            continue;
+        }
+        std::istringstream ss(line);
+        GradingPoint g{};
+        char comma = 0;
+        if (!(ss >> g.diameter >> comma >> g.percent_passing) || comma != ',')
+            throw InputError(path + ":" + std::to_string(no) + ": '" + line +
+                             "', expected 'diameter_m,percent_passing' numbers");
+        curve.push_back(g);
+    }
+    try {
+        Rng probe(0);
+        (void)sample_grading_curve(1, curve, probe);
+    } catch (const InputError& e) {
+        throw InputError(path + ": " + e.what());
+    }
+    return curve;
+}
+
+void SpecimenGeometry::update_areas(System& s) const {
+    const double h = s.planes[1].point.z() - s.planes[0].point.z();
+    if (cylinder) {
+        auto& c = s.cylinders[0];
+        const double a = pi * c.radius * c.radius;
+        s.planes[0].area = s.planes[1].area = a;
+        c.height = h;
+    } else {
+        const double wx = s.planes[3].point.x() - s.planes[2].point.x();
+        const double wy = s.planes[5].point.y() - s.planes[4].point.y();
+        s.planes[0].area = s.planes[1].area = wx * wy;
+        s.planes[2].area = s.planes[3].area = wy * h;
+        s.planes[4].area = s.planes[5].area = wx * h;
+    }
+}
+
+SpecimenMeasures SpecimenGeometry::measure(const System& s) const {
+    SpecimenMeasures m;
+    m.height = s.planes[1].point.z() - s.planes[0].point.z();
+    if (cylinder) {
+        const auto& c = s.cylinders[0];
+        m.radius = c.radius;
+        m.volume = pi * c.radius * c.radius * m.height;
+        m.radial_stress = c.stress();
+    } else {
+        m.width_x = s.planes[3].point.x() - s.planes[2].point.x();
+        m.width_y = s.planes[5].point.y() - s.planes[4].point.y();
+        m.volume = m.width_x * m.width_y * m.height;
+        m.radial_stress = 0.25 * (s.planes[2].stress() + s.planes[3].stress() +
+                                  s.planes[4].stress() + s.planes[5].stress());
+    }
+    m.axial_stress = s.planes[1].stress();
+    for (double r : s.particles.radius) m.solid_volume += 4.0 / 3.0 * pi * r * r * r;
+    m.void_ratio = m.volume / m.solid_volume - 1.0;
+    m.porosity = 1.0 - m.solid_volume / m.volume;
+    m.unbalanced_force_ratio = dem::unbalanced_force_ratio(s);
+    const auto cc = dem::count_contacts(s);
+    m.coordination = cc.coordination;
+    m.mechanical_coordination = cc.mechanical_coordination;
+    return m;
+}
+
+namespace {
+
+constexpr std::int64_t chunk = 500;
+
+dem::PlaneWall plane(const std::string& name, const Vec3& point, const Vec3& normal) {
+    dem::PlaneWall w;
+    w.name = name;
+    w.point = point;
+    w.normal = normal;
+    return w;
+}
+
+class Preparation {
+  public:
+    Preparation(const SpecimenParams& p, System& s, double density, const PreparationObserver& obs)
+        : p_(p), s_(s), density_(density), obs_(obs) {
+        geo_.cylinder = p.mould == "cylinder";
+    }
+
+    PreparationReport run() {
+        Timer timer;
+        generate();
+        settle();
+        compress();
+        relax();
+        report_.final = geo_.measure(s_);
+        report_.steps = s_.step_count;
+        report_.seconds = timer.seconds();
+        return report_;
+    }
+
+  private:
+    void generate() {
+        Rng rng(p_.seed);
+        const auto n = static_cast<std::size_t>(p_.particles);
+        std::vector<double> d = p_.grading_curve.empty()
+                                    ? sample_uniform_diameters(n, p_.d_min, p_.d_max, rng)
+                                    : sample_grading_curve(n, read_grading_curve(p_.grading_curve), rng);
+        report_.grading = grading_figures(d);
+        std::vector<double> r(n);
+        double vs = 0.0;
+        for (std::size_t k = 0; k < n; ++k) {
+            r[k] = 0.5 * d[k];
+            vs += 4.0 / 3.0 * pi * r[k] * r[k] * r[k];
+        }
+        const double e_final = p_.target_void_ratio > 0.0 ? p_.target_void_ratio : 0.6;
+        const double v_final = vs * (1.0 + e_final);
+        CloudRegion region;
+        region.cylinder = geo_.cylinder;
+        double footprint = 0.0;
+        if (geo_.cylinder) {
+            // V = π R² · (2 a R)
+            region.radius = std::cbrt(v_final / (2.0 * pi * p_.aspect_ratio));
+            footprint = pi * region.radius * region.radius;
+        } else {
+            const double w = std::cbrt(v_final / p_.aspect_ratio);
+            region.half_x = region.half_y = 0.5 * w;
+            footprint = w * w;
+        }
+        region.height = vs / (p_.loose_solid_fraction * footprint);
+        const Cloud cloud = generate_cloud(r, region, rng);
+        s_.particles = dem::ParticleStore{};
+        for (std::size_t k = 0; k < n; ++k)
+            s_.particles.add(cloud.centres[k], r[k], density_, static_cast<std::int64_t>(k));
+        s_.planes.clear();
+        s_.cylinders.clear();
+        s_.planes.push_back(plane("bottom", Vec3::Zero(), Vec3::UnitZ()));
+        s_.planes.push_back(plane("top", Vec3(0, 0, cloud.height), -Vec3::UnitZ()));
+        if (geo_.cylinder) {
+            dem::CylinderWall c;
+            c.radius = region.radius;
+            s_.cylinders.push_back(c);
+        } else {
+            s_.planes.push_back(plane("-x", Vec3(-region.half_x, 0, 0), Vec3::UnitX()));
+            s_.planes.push_back(plane("+x", Vec3(region.half_x, 0, 0), -Vec3::UnitX()));
+            s_.planes.push_back(plane("-y", Vec3(0, -region.half_y, 0), Vec3::UnitY()));
+            s_.planes.push_back(plane("+y", Vec3(0, region.half_y, 0), -Vec3::UnitY()));
+        }
+        s_.list_valid = false;
+        s_.dt = 0.0;
+        geo_.update_areas(s_);
+    }
+
+    void observe(const std::string& stage, double fraction) {
+        geo_.update_areas(s_);
+        last_ = geo_.measure(s_);
+        if (obs_) obs_(stage, s_, last_, fraction);
+    }
+
+    void check_budget(const std::string& stage) const {
+        if (s_.step_count > p_.max_steps)
+            throw NumericalError(stage + ": step limit run.max_steps = " +
+                                 std::to_string(p_.max_steps) + " reached (void ratio " +
+                                 std::to_string(last_.void_ratio) + ", axial stress " +
+                                 std::to_string(last_.axial_stress) + " Pa, unbalanced force " +
+                                 std::to_string(last_.unbalanced_force_ratio) + ")");
+    }
+
+    void settle() {
+        report_.gravity = 9.81 * p_.gravity_scale;
+        s_.integrator.gravity = Vec3(0, 0, -report_.gravity);
+        const std::int64_t start = s_.step_count;
+        const double friction = s_.contact.friction;
+        for (;;) {
+            s_.run(chunk);
+            observe("settling", 0.1 * std::min(1.0, static_cast<double>(s_.step_count - start) / 2e5));
+            const auto cc = dem::count_contacts(s_);
+            const bool resting = s_.planes[0].contact_count > 0 &&
+                                 cc.particle_contacts > s_.particles.size() &&
+                                 last_.unbalanced_force_ratio < p_.settle_unbalanced_force_ratio;
+            if (resting) break;
+            check_budget("settling");
+        }
+        s_.contact.friction = friction;
+        report_.settle_steps = s_.step_count - start;
+        // Gravity off for compression: its stress (ρ g' H ≈ 1 kPa) would bias the 80 kPa state.
+        s_.integrator.gravity = Vec3::Zero();
+        // Bring the top platen down to the surface of the settled specimen.
+        double ztop = 0.0;
+        for (std::size_t k = 0; k < s_.particles.size(); ++k)
+            ztop = std::max(ztop, s_.particles.position[k].z() + s_.particles.radius[k]);
+        s_.planes[1].point.z() = ztop;
+        s_.list_valid = false;
+        observe("settling", 0.1);
+        report_.settled_void_ratio = last_.void_ratio;
+    }
+
+    void set_servos() {
+        const double rate = p_.max_strain_rate;
+        auto& top = s_.planes[1];
+        top.control = dem::WallControl::servo;
+        top.servo.target_stress = p_.target_stress;
+        top.servo.max_speed = rate * last_.height;
+        if (geo_.cylinder) {
+            auto& c = s_.cylinders[0];
+            c.control = dem::WallControl::servo;
+            c.servo.target_stress = p_.target_stress;
+            c.servo.max_speed = rate * c.radius;
+        } else {
+            for (int k = 2; k < 6; ++k) {
+                auto& w = s_.planes[static_cast<std::size_t>(k)];
+                w.control = dem::WallControl::servo;
+                w.servo.target_stress = p_.target_stress;
+                w.servo.max_speed = rate * 0.5 * (k < 4 ? last_.width_x : last_.width_y);
+            }
+        }
+    }
+
+    bool stresses_on_target() const {
+        return std::abs(last_.axial_stress - p_.target_stress) <= p_.stress_tolerance &&
+               std::abs(last_.radial_stress - p_.target_stress) <= p_.stress_tolerance;
+    }
+
+    /// Run under servo control at friction μ until stresses are on target, the unbalanced force is
+    /// below `ufr` and the void ratio has stopped changing.
+    void equilibrate(const std::string& stage, double mu, double ufr, double f0, double f1) {
+        s_.contact.friction = mu;
+        std::deque<double> history;
+        const std::int64_t start = s_.step_count;
+        for (;;) {
+            set_servos();
+            s_.run(chunk);
+            const double done = std::min(1.0, static_cast<double>(s_.step_count - start) / 2e5);
+            observe(stage, f0 + (f1 - f0) * done);
+            history.push_back(last_.void_ratio);
+            if (history.size() > 10) history.pop_front();
+            const bool steady = history.size() == 10 &&
+                                std::abs(history.front() - history.back()) < 2e-4;
+            if (stresses_on_target() && last_.unbalanced_force_ratio < ufr && steady) break;
+            check_budget(stage);
+        }
+    }
+
+    void compress() {
+        const std::int64_t start = s_.step_count;
+        const double e_target = p_.target_void_ratio;
+        const double tol = p_.void_ratio_tolerance;
+        std::vector<double> ladder = {p_.final_friction, 0.3, 0.2, 0.12, 0.08, 0.05, 0.03, 0.015, 0.0};
+        ladder.erase(std::remove_if(ladder.begin() + 1, ladder.end(),
+                                    [&](double m) { return m >= p_.final_friction; }),
+                     ladder.end());
+        if (e_target <= 0.0) ladder = {0.0};
+        double mu_prev = ladder.front();
+        for (std::size_t k = 0; k < ladder.size(); ++k) {
+            double mu = ladder[k];
+            System before = s_;
+            const double f0 = 0.1 + 0.8 * static_cast<double>(k) / static_cast<double>(ladder.size());
+            const double f1 = 0.1 + 0.8 * static_cast<double>(k + 1) / static_cast<double>(ladder.size());
+            equilibrate("compression", mu, 1e-2, f0, f1);
+            double e = last_.void_ratio;
+            report_.friction_ladder.emplace_back(mu, e);
+            if (k == 0) report_.loosest_void_ratio = e;
+            if (e_target <= 0.0) {
+                report_.compression_friction = mu;
+                break;
+            }
+            if (k == 0 && e < e_target - tol)
+                throw InputError("compression.target_void_ratio = " + std::to_string(e_target) +
+                                 " is too loose for this grading and procedure: compression at "
+                                 "friction " + std::to_string(mu) + " already gives e = " +
+                                 std::to_string(e) + "; reachable void ratios are below " +
+                                 std::to_string(e + tol));
+            // Overshoot: go back to the last state above the target and bisect the friction
+            // between the rung that overshot (lo) and the last one above the target (hi).
+            if (e < e_target - tol) {
+                double lo = mu, hi = mu_prev;
+                System best = s_;
+                double best_e = e;
+                for (int b = 0; b < 5 && std::abs(e - e_target) > tol; ++b) {
+                    s_ = before;
+                    mu = 0.5 * (lo + hi);
+                    equilibrate("compression", mu, 1e-2, f0, f1);
+                    e = last_.void_ratio;
+                    report_.friction_ladder.emplace_back(mu, e);
+                    if (std::abs(e - e_target) < std::abs(best_e - e_target)) {
+                        best = s_;
+                        best_e = e;
+                    }
+                    if (e < e_target - tol) {
+                        lo = mu;
+                    } else if (e > e_target + tol) {
+                        hi = mu;
+                        before = s_;
+                    }
+                }
+                if (std::abs(e - e_target) > tol) { // keep the closest state; the summary says so
+                    s_ = best;
+                    e = best_e;
+                }
+                report_.compression_friction = mu;
+                break;
+            }
+            if (std::abs(e - e_target) <= tol) {
+                report_.compression_friction = mu;
+                break;
+            }
+            if (k + 1 == ladder.size())
+                throw InputError("compression.target_void_ratio = " + std::to_string(e_target) +
+                                 " is too dense for this grading and procedure: the densest state "
+                                 "(friction 0) has e = " + std::to_string(e) +
+                                 "; reachable void ratios are " + std::to_string(e) + " to " +
+                                 std::to_string(report_.loosest_void_ratio));
+            mu_prev = mu;
+        }
+        report_.compression_steps = s_.step_count - start;
+    }
+
+    void relax() {
+        const std::int64_t start = s_.step_count;
+        equilibrate("relaxation", p_.final_friction, p_.final_unbalanced_force_ratio, 0.9, 1.0);
+        report_.relax_steps = s_.step_count - start;
+    }
+
+    const SpecimenParams& p_;
+    System& s_;
+    double density_;
+    const PreparationObserver& obs_;
+    SpecimenGeometry geo_;
+    SpecimenMeasures last_;
+    PreparationReport report_;
+};
+
+} // namespace
+
+PreparationReport prepare_specimen(const SpecimenParams& params, System& s, double density,
+                                   const PreparationObserver& observer) {
+    Preparation prep(params, s, density, observer);
+    return prep.run();
+}
+
+} // namespace dempnm::lab

@@ -1,0 +1,92 @@
+#pragma once
+// Specimen preparation (issue 3, the paper's §3): a loose cloud with the target grading in a
+// cylindrical mould (or a cuboid box), settling under (scaled) gravity onto the bottom platen, then
+// isotropic compression with the top platen and the mould radius (or the four side walls)
+// servo-controlled to the target stress, reaching the target void ratio by lowering the
+// inter-particle friction during compression, then restoring the final friction and relaxing until
+// the unbalanced-force ratio is below its limit at the target stress.
+#include "dempnm/core/parameters.hpp"
+#include "dempnm/dem/system.hpp"
+#include "dempnm/lab/grading.hpp"
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace dempnm::lab {
+
+struct SpecimenParams {
+    std::int64_t particles = 20258;
+    double d_min = 11.7e-6, d_max = 34.5e-6; ///< uniform grading [m]
+    std::string grading_curve;               ///< CSV "diameter_m,percent_passing"; "" = uniform
+    std::string mould = "cylinder";          ///< "cylinder" or "box"
+    double aspect_ratio = 2.0;               ///< final height / diameter (box: height / width)
+    double loose_solid_fraction = 0.30;      ///< of the generated cloud
+    std::uint64_t seed = 1;
+    double gravity_scale = 2.0e4;            ///< settling gravity = this × 9.81 m/s²
+    double settle_unbalanced_force_ratio = 0.02;
+    double target_stress = 80e3;             ///< [Pa]
+    double target_void_ratio = 0.66;         ///< ≤ 0: no void-ratio target (densest at μ = 0)
+    double void_ratio_tolerance = 0.01;
+    double stress_tolerance = 2e3;           ///< [Pa]
+    double final_unbalanced_force_ratio = 1e-3;
+    double final_friction = 0.5;
+    double max_strain_rate = 200.0;          ///< cap on the servo walls' strain rate [1/s]
+    std::int64_t max_steps = 20000000;       ///< for the whole preparation
+    std::int64_t snapshot_interval = 20000;  ///< steps between ParaView snapshots (0 = stage ends)
+};
+
+std::vector<ParamSpec> specimen_schema();
+SpecimenParams specimen_params(const ParamSet& p);
+
+/// Read a grading curve CSV (header "diameter_m,percent_passing"); errors name file and line.
+std::vector<GradingPoint> read_grading_curve(const std::string& path);
+
+/// What a specimen measures now (soil-mechanics signs: compression positive).
+struct SpecimenMeasures {
+    double volume = 0;      ///< enclosed by the walls [m³]
+    double solid_volume = 0;
+    double void_ratio = 0;
+    double porosity = 0;
+    double axial_stress = 0;  ///< top platen [Pa]
+    double radial_stress = 0; ///< mould (box: mean of the side walls) [Pa]
+    double height = 0, radius = 0, width_x = 0, width_y = 0;
+    double unbalanced_force_ratio = 0;
+    double coordination = 0, mechanical_coordination = 0;
+};
+
+/// The wall layout of a specimen in a System: planes[0] bottom (+z), planes[1] top (−z); a
+/// cylinder mould cylinders[0]; or (box) planes[2..5] = −x, +x, −y, +y side walls.
+struct SpecimenGeometry {
+    bool cylinder = true;
+    /// Update the walls' loaded areas (servo targets, stresses) from the current geometry.
+    void update_areas(dem::System& s) const;
+    SpecimenMeasures measure(const dem::System& s) const;
+};
+
+struct PreparationReport {
+    SpecimenMeasures final;
+    GradingFigures grading;
+    double compression_friction = 0; ///< μ at which the target void ratio was reached
+    double loosest_void_ratio = 0;   ///< reached at the first (highest-friction) compression
+    double settled_void_ratio = 0;
+    double gravity = 0;              ///< settling gravity used [m/s²]
+    std::int64_t steps = 0;
+    std::int64_t settle_steps = 0, compression_steps = 0, relax_steps = 0;
+    double seconds = 0;
+    std::vector<std::pair<double, double>> friction_ladder; ///< (μ, e at equilibrium)
+};
+
+/// Called every chunk of steps with the stage name and the current measures; `fraction` is an
+/// estimate of the whole preparation's progress in [0, 1].
+using PreparationObserver =
+    std::function<void(const std::string& stage, const dem::System&, const SpecimenMeasures&,
+                       double fraction)>;
+
+/// Build and prepare the specimen in `s` (whose contact parameters are already set). Throws
+/// InputError if the target void ratio is not reachable, naming the reachable range.
+PreparationReport prepare_specimen(const SpecimenParams& params, dem::System& s, double density,
+                                   const PreparationObserver& observer);
+
+} // namespace dempnm::lab
