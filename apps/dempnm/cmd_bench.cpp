@@ -5,5 +5,7 @@ namespace dempnm::app {
 void register_bench(CLI::App& app) {
     auto* bench = app.add_subcommand("bench", "Benchmarks (one JSON line each)");
     bench->require_subcommand(1);
+    register_bench_dem(*bench);
+    register_bench_pnm(*bench);
 }
 } // namespace dempnm::app

@@ -105,6 +105,7 @@ void run_prepare(const PrepareOptions& o) {
         .add("grading", grading)
         .add("settling_gravity_m_s2", rep.gravity)
         .add("settled_void_ratio", rep.settled_void_ratio)
+        .add("settled_bottom_load_ratio", rep.settled_bottom_load_ratio)
         .add("loosest_void_ratio", rep.loosest_void_ratio)
         .add("compression_friction", rep.compression_friction)
         .add("friction_ladder_mu", ladder_mu)

@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
     dempnm::app::register_print_defaults(app);
     dempnm::app::register_bench(app);
     dempnm::app::register_prepare(app);
+    dempnm::app::register_swrc(app);
 
     try {
         app.parse(argc, argv);

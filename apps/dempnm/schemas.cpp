@@ -3,14 +3,16 @@
 #include "dempnm/core/error.hpp"
 #include "dempnm/dem/dem_parameters.hpp"
 #include "dempnm/lab/specimen.hpp"
+#include "dempnm/lab/swrc.hpp"
 
 namespace dempnm::app {
 
-std::vector<std::string> case_commands() { return {"run", "prepare"}; }
+std::vector<std::string> case_commands() { return {"run", "prepare", "swrc"}; }
 
 std::vector<ParamSpec> case_schema(const std::string& command) {
     if (command == "run") return {};
     if (command == "prepare") return join_schemas({lab::specimen_schema(), dem::dem_schema()});
+    if (command == "swrc") return lab::swrc_schema();
     std::string names;
     for (const auto& c : case_commands()) names += (names.empty() ? "" : ", ") + c;
     throw InputError("print-defaults: unknown command '" + command + "', expected one of " + names);

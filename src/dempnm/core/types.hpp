@@ -1,6 +1,7 @@
 #pragma once
 // Basic value types shared by every layer. SI units everywhere (m, N, Pa, kg, s).
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cstdint>
 
 namespace dempnm {

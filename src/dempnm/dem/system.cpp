@@ -184,10 +184,13 @@ void System::rebuild_neighbours() {
     const auto& rad = particles.radius;
 #pragma omp parallel num_threads(nthreads)
     {
-        const int t = omp_get_thread_num();
-        const std::size_t lo = n * static_cast<std::size_t>(t) / static_cast<std::size_t>(nthreads);
-        const std::size_t hi = n * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(nthreads);
-        auto& out = chunk_j[static_cast<std::size_t>(t)];
+        // Partition by the team actually obtained: it can be smaller than nthreads (a call from
+        // inside a parallel region, OMP_DYNAMIC, thread limits).
+        const auto team = static_cast<std::size_t>(omp_get_num_threads());
+        const auto t = static_cast<std::size_t>(omp_get_thread_num());
+        const std::size_t lo = n * t / team;
+        const std::size_t hi = n * (t + 1) / team;
+        auto& out = chunk_j[t];
         out.clear();
         std::vector<Index> local;
         for (std::size_t a = lo; a < hi; ++a) {
@@ -291,29 +294,49 @@ bool System::needs_rebuild() const {
 
 void System::ensure_list() {
     if (needs_rebuild()) rebuild_neighbours();
+    // A System restored from a checkpoint (or copied piecewise) has a valid list but no scratch
+    // arrays yet; they are all zero between steps, so sizing them here keeps a restart exact.
+    if (ext_force_.size() != particles.size()) {
+        ext_force_.assign(particles.size(), Vec3::Zero());
+        ext_torque_.assign(particles.size(), Vec3::Zero());
+    }
 }
 
 double System::critical_timestep() const {
     const std::size_t n = particles.size();
     if (n == 0) return 0.0;
-    // Per particle: K = Σ (kn + (1 + m r²/I) ks) over its contacts, the stiffest mode of each contact
-    // (normal, and tangential with rotation). dt = safety·√2·min sqrt(m_inertial/K)
+    // Per particle: K = Σ (kn + (1 + m r²/I) ks) over its contacts, the stiffest mode of each
+    // contact (normal, and tangential with rotation). dt = safety·√2·min sqrt(m_inertial/K)
     // (model-brief §4.4; √2 from the two-body/Gershgorin bound).
+    // Contacts are found from the current positions, not from the overlaps stored by the last
+    // force computation: a list rebuild resets those, and step() rebuilds before it renews dt.
     std::vector<double> k(n, 0.0);
+    const auto& pos = particles.position;
+    const auto& rad = particles.radius;
     const double shear_factor = 3.5 / contact.stiffness_ratio;
     for (std::size_t q = 0; q < pairs.size(); ++q) {
-        if (!pairs.in_contact(q)) continue;
+        const auto a = static_cast<std::size_t>(pairs.i[q]);
+        const auto b = static_cast<std::size_t>(pairs.j[q]);
+        const double rs = rad[a] + rad[b];
+        if ((pos[b] - pos[a]).squaredNorm() >= rs * rs)
+            continue;
         const double kk = pairs.normal_stiffness[q] * (1.0 + shear_factor);
-        k[static_cast<std::size_t>(pairs.i[q])] += kk;
-        k[static_cast<std::size_t>(pairs.j[q])] += kk;
+        k[a] += kk;
+        k[b] += kk;
     }
     const double kw = wall_contact.normal_stiffness * (1.0 + 3.5 / wall_contact.stiffness_ratio);
     for (const auto& w : planes)
-        for (std::size_t c = 0; c < w.contacts.particle.size(); ++c)
-            if (w.contacts.overlap[c] > 0.0) k[static_cast<std::size_t>(w.contacts.particle[c])] += kw;
+        for (Index c : w.contacts.particle) {
+            const auto p = static_cast<std::size_t>(c);
+            if (rad[p] - (pos[p] - w.point).dot(w.normal) > 0.0)
+                k[p] += kw;
+        }
     for (const auto& cy : cylinders)
-        for (std::size_t c = 0; c < cy.contacts.particle.size(); ++c)
-            if (cy.contacts.overlap[c] > 0.0) k[static_cast<std::size_t>(cy.contacts.particle[c])] += kw;
+        for (Index c : cy.contacts.particle) {
+            const auto p = static_cast<std::size_t>(c);
+            if (std::hypot(pos[p].x() - cy.cx, pos[p].y() - cy.cy) + rad[p] - cy.radius > 0.0)
+                k[p] += kw;
+        }
     double best = 1e300;
     for (std::size_t p = 0; p < n; ++p) {
         double kp = k[p];

@@ -3,12 +3,12 @@
 #include "dempnm/core/error.hpp"
 #include "dempnm/io/atomic_file.hpp"
 
+#include <algorithm>
 #include <array>
 #include <bit>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
-#include <iterator>
 #include <string>
 #include <vector>
 
@@ -23,8 +23,8 @@ static_assert(sizeof(dem::ParticleStore) == 240, "ParticleStore changed: update 
 static_assert(sizeof(dem::PairList) == 240, "PairList changed: update io/checkpoint.cpp");
 static_assert(sizeof(dem::WallContacts) == 96, "WallContacts changed: update io/checkpoint.cpp");
 static_assert(sizeof(dem::Servo) == 24, "Servo changed: update io/checkpoint.cpp");
-static_assert(sizeof(dem::PlaneWall) == 336, "PlaneWall changed: update io/checkpoint.cpp");
-static_assert(sizeof(dem::CylinderWall) == 256, "CylinderWall changed: update io/checkpoint.cpp");
+static_assert(sizeof(dem::PlaneWall) == 312, "PlaneWall changed: update io/checkpoint.cpp");
+static_assert(sizeof(dem::CylinderWall) == 232, "CylinderWall changed: update io/checkpoint.cpp");
 static_assert(sizeof(dem::ContactParams) == 24, "ContactParams changed: update io/checkpoint.cpp");
 static_assert(sizeof(dem::WallContactParams) == 24,
               "WallContactParams changed: update io/checkpoint.cpp");
@@ -34,12 +34,16 @@ static_assert(sizeof(dem::NeighbourParams) == 16,
               "NeighbourParams changed: update io/checkpoint.cpp");
 // System also holds private members (hooks, per-step scratch, max_displacement2_): a new one must
 // either be saved here or be scratch that is rebuilt or zero between steps.
-static_assert(sizeof(dem::System) == 1000, "System changed: update io/checkpoint.cpp");
+static_assert(sizeof(dem::System) == 800, "System changed: update io/checkpoint.cpp");
 #endif
 
 constexpr std::array<char, 8> magic = {'D', 'E', 'M', 'P', 'N', 'M', 'C', 'K'};
 constexpr std::size_t header_bytes = 8 + 4 + 4 + 8; // magic, version, reserved, payload length
 constexpr std::size_t trailer_bytes = 8;            // FNV-1a 64 of the payload
+// Smallest encoding of a wall (empty name and contact lists): name length, control byte,
+// contact_count, four array counts, and 21 (plane) or 11 (cylinder) doubles.
+constexpr std::size_t plane_min_bytes = 8 + 1 + 4 + 4 * 8 + 21 * 8;
+constexpr std::size_t cylinder_min_bytes = 8 + 1 + 4 + 4 * 8 + 11 * 8;
 
 // FNV-1a, 64 bit (Fowler, Noll, Vo): h = (h XOR byte) * 0x100000001b3, from 0xcbf29ce484222325.
 std::uint64_t fnv1a64(const unsigned char* p, std::size_t n) {
@@ -88,7 +92,8 @@ class Writer {
         f64(v.z());
     }
     void tag(const char (&t)[5]) {
-        for (int k = 0; k < 4; ++k) u8(static_cast<std::uint8_t>(t[k]));
+        for (int k = 0; k < 4; ++k)
+            u8(static_cast<std::uint8_t>(t[k]));
     }
     void str(const std::string& s) {
         u64(s.size());
@@ -96,19 +101,23 @@ class Writer {
     }
     void array(const std::vector<double>& v) {
         u64(v.size());
-        for (double x : v) f64(x);
+        for (double x : v)
+            f64(x);
     }
     void array(const std::vector<Vec3>& v) {
         u64(v.size());
-        for (const Vec3& x : v) vec3(x);
+        for (const Vec3& x : v)
+            vec3(x);
     }
     void array(const std::vector<std::int32_t>& v) {
         u64(v.size());
-        for (std::int32_t x : v) i32(x);
+        for (std::int32_t x : v)
+            i32(x);
     }
     void array(const std::vector<std::int64_t>& v) {
         u64(v.size());
-        for (std::int64_t x : v) i64(x);
+        for (std::int64_t x : v)
+            i64(x);
     }
     void array(const std::vector<std::uint8_t>& v) {
         u64(v.size());
@@ -118,7 +127,8 @@ class Writer {
 
   private:
     void le(std::uint64_t v, int n) {
-        for (int b = 0; b < n; ++b) buf_.push_back(static_cast<unsigned char>(v >> (8 * b)));
+        for (int b = 0; b < n; ++b)
+            buf_.push_back(static_cast<unsigned char>(v >> (8 * b)));
     }
     std::vector<unsigned char> buf_;
 };
@@ -173,23 +183,28 @@ class Reader {
     }
     void array(std::vector<double>& v, const char* what) {
         v.resize(count(what, 8));
-        for (double& x : v) x = f64(what);
+        for (double& x : v)
+            x = f64(what);
     }
     void array(std::vector<Vec3>& v, const char* what) {
         v.resize(count(what, 24));
-        for (Vec3& x : v) x = vec3(what);
+        for (Vec3& x : v)
+            x = vec3(what);
     }
     void array(std::vector<std::int32_t>& v, const char* what) {
         v.resize(count(what, 4));
-        for (std::int32_t& x : v) x = i32(what);
+        for (std::int32_t& x : v)
+            x = i32(what);
     }
     void array(std::vector<std::int64_t>& v, const char* what) {
         v.resize(count(what, 8));
-        for (std::int64_t& x : v) x = i64(what);
+        for (std::int64_t& x : v)
+            x = i64(what);
     }
     void array(std::vector<std::uint8_t>& v, const char* what) {
         v.resize(count(what, 1));
-        for (std::uint8_t& x : v) x = u8(what);
+        for (std::uint8_t& x : v)
+            x = u8(what);
     }
     std::size_t offset() const { return static_cast<std::size_t>(pos_ - base_); }
     bool at_end() const { return pos_ == end_; }
@@ -203,7 +218,8 @@ class Reader {
     std::uint64_t le(int n, const char* what) {
         need(static_cast<std::size_t>(n), what);
         std::uint64_t v = 0;
-        for (int b = 0; b < n; ++b) v |= static_cast<std::uint64_t>(pos_[b]) << (8 * b);
+        for (int b = 0; b < n; ++b)
+            v |= static_cast<std::uint64_t>(pos_[b]) << (8 * b);
         pos_ += n;
         return v;
     }
@@ -227,7 +243,9 @@ void get_servo(Reader& r, dem::Servo& s) {
     s.max_speed = r.f64("servo.max_speed");
 }
 
-void put_control(Writer& w, dem::WallControl c) { w.u8(static_cast<std::uint8_t>(c)); }
+void put_control(Writer& w, dem::WallControl c) {
+    w.u8(static_cast<std::uint8_t>(c));
+}
 
 dem::WallControl get_control(Reader& r) {
     const std::uint8_t v = r.u8("wall control");
@@ -371,10 +389,12 @@ std::vector<unsigned char> encode(const dem::System& s) {
 
     w.tag("PLAN");
     w.u64(s.planes.size());
-    for (const auto& pl : s.planes) put_plane(w, pl);
+    for (const auto& pl : s.planes)
+        put_plane(w, pl);
     w.tag("CYLN");
     w.u64(s.cylinders.size());
-    for (const auto& c : s.cylinders) put_cylinder(w, c);
+    for (const auto& c : s.cylinders)
+        put_cylinder(w, c);
     w.tag("END.");
     return std::move(w.bytes());
 }
@@ -397,10 +417,12 @@ void check_offsets(const Reader& r, const std::vector<Index>& v, std::size_t n, 
         r.fail(what + " has " + std::to_string(v.size()) + " entries, expected " +
                std::to_string(n + 1) + " (particles + 1)");
     if (v.front() != 0 || static_cast<std::size_t>(v.back()) != total)
-        r.fail(what + " runs from " + std::to_string(v.front()) + " to " + std::to_string(v.back()) +
-               ", expected 0 to " + std::to_string(total) + " (the pair count)");
+        r.fail(what + " runs from " + std::to_string(v.front()) + " to " +
+               std::to_string(v.back()) + ", expected 0 to " + std::to_string(total) +
+               " (the pair count)");
     for (std::size_t k = 0; k + 1 < v.size(); ++k)
-        if (v[k + 1] < v[k]) r.fail(what + " decreases at entry " + std::to_string(k));
+        if (v[k + 1] < v[k])
+            r.fail(what + " decreases at entry " + std::to_string(k));
 }
 
 void check_state(const Reader& r, const dem::System& s) {
@@ -453,8 +475,10 @@ void check_state(const Reader& r, const dem::System& s) {
                    " overlap entries, expected the same count");
         check_index_array(r, c.particle, n, "contacts of wall '" + wall + "'", "particle count");
     };
-    for (const auto& w : s.planes) contacts(w.contacts, w.name);
-    for (const auto& c : s.cylinders) contacts(c.contacts, c.name);
+    for (const auto& w : s.planes)
+        contacts(w.contacts, w.name);
+    for (const auto& c : s.cylinders)
+        contacts(c.contacts, c.name);
 }
 
 void decode(Reader& r, dem::System& s) {
@@ -514,12 +538,13 @@ void decode(Reader& r, dem::System& s) {
     r.array(q.second_pairs, "pairs.second_pairs");
 
     r.tag("PLAN");
-    // A plane takes at least 8 (name) + 1 + 4 + 4·8 (contacts) + 23 numbers of 8 bytes.
-    s.planes.resize(r.count("plane count", 8 + 1 + 4 + 32 + 23 * 8));
-    for (auto& pl : s.planes) get_plane(r, pl);
+    s.planes.resize(r.count("plane count", plane_min_bytes));
+    for (auto& pl : s.planes)
+        get_plane(r, pl);
     r.tag("CYLN");
-    s.cylinders.resize(r.count("cylinder count", 8 + 1 + 4 + 32 + 11 * 8));
-    for (auto& c : s.cylinders) get_cylinder(r, c);
+    s.cylinders.resize(r.count("cylinder count", cylinder_min_bytes));
+    for (auto& c : s.cylinders)
+        get_cylinder(r, c);
     r.tag("END.");
     if (!r.at_end())
         r.fail("unexpected data after the last section at payload offset " +
@@ -532,7 +557,8 @@ void decode(Reader& r, dem::System& s) {
 void save_checkpoint(const std::filesystem::path& file, const dem::System& s) {
     const std::vector<unsigned char> payload = encode(s);
     Writer head;
-    for (char c : magic) head.u8(static_cast<std::uint8_t>(c));
+    for (char c : magic)
+        head.u8(static_cast<std::uint8_t>(c));
     head.u32(checkpoint_format_version);
     head.u32(0); // reserved
     head.u64(payload.size());
@@ -552,11 +578,15 @@ void save_checkpoint(const std::filesystem::path& file, const dem::System& s) {
 
 void load_checkpoint(const std::filesystem::path& file, dem::System& s) {
     const std::string name = file.string();
-    std::ifstream in(file, std::ios::binary);
-    if (!in) throw InputError(name + ": cannot open checkpoint file");
-    const std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
-                                           std::istreambuf_iterator<char>());
-    if (in.bad()) throw InputError(name + ": read error in checkpoint file");
+    std::ifstream in(file, std::ios::binary | std::ios::ate);
+    if (!in)
+        throw InputError(name + ": cannot open checkpoint file");
+    const std::streamoff size = in.tellg();
+    std::vector<unsigned char> bytes(size > 0 ? static_cast<std::size_t>(size) : 0);
+    in.seekg(0);
+    in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+    if (size < 0 || !in)
+        throw InputError(name + ": read error in checkpoint file");
 
     Reader head(bytes.data(), std::min(bytes.size(), header_bytes), name);
     if (bytes.size() >= magic.size() && std::memcmp(bytes.data(), magic.data(), magic.size()) != 0)
@@ -565,9 +595,9 @@ void load_checkpoint(const std::filesystem::path& file, dem::System& s) {
                   std::string(magic.data(), magic.size()) + "'");
     if (bytes.size() < header_bytes)
         head.fail("truncated checkpoint: the file has " + std::to_string(bytes.size()) +
-                  " bytes, expected at least the " + std::to_string(header_bytes) +
-                  "-byte header");
-    for (std::size_t k = 0; k < magic.size(); ++k) head.u8("magic");
+                  " bytes, expected at least the " + std::to_string(header_bytes) + "-byte header");
+    for (std::size_t k = 0; k < magic.size(); ++k)
+        head.u8("magic");
     const std::uint32_t version = head.u32("format version");
     if (version != checkpoint_format_version)
         head.fail("checkpoint format version " + std::to_string(version) +

@@ -26,12 +26,13 @@ std::vector<ParamSpec> specimen_schema() {
                    "cylindrical mould or cuboid box with six walls"),
         number_param("specimen.aspect_ratio", "-", 2.0, 0.2, 10.0,
                      "final height / diameter (box: height / width)"),
-        number_param("specimen.loose_solid_fraction", "-", 0.30, 0.05, 0.45,
+        number_param("specimen.loose_solid_fraction", "-", 0.40, 0.05, 0.45,
                      "solid fraction of the generated loose cloud"),
         integer_param("specimen.seed", 1, 0, 9007199254740991, "random seed"),
-        number_param("settling.gravity_scale", "-", 2.0e4, 0.0, 1e9,
-                     "settling gravity = this x 9.81 m/s^2 (real gravity is negligible at 10 um)"),
-        number_param("settling.unbalanced_force_ratio", "-", 0.02, 1e-6, 1.0,
+        number_param("settling.gravity_stress_ratio", "-", 4.0, 0.0, 100.0,
+                     "scaled settling gravity: self-weight stress at the bottom / target stress "
+                     "(real gravity is negligible at 10 um)"),
+        number_param("settling.unbalanced_force_ratio", "-", 0.5, 1e-6, 10.0,
                      "settling ends below this unbalanced-force ratio"),
         number_param("compression.target_stress", "Pa", 80e3, 1.0, 1e9,
                      "isotropic stress (top platen and mould)"),
@@ -45,7 +46,7 @@ std::vector<ParamSpec> specimen_schema() {
                      "relaxation ends below this unbalanced-force ratio"),
         number_param("compression.final_friction", "-", 0.5, 0.0, 10.0,
                      "inter-particle friction restored after compression"),
-        number_param("compression.max_strain_rate", "1/s", 200.0, 1e-6, 1e9,
+        number_param("compression.max_strain_rate", "1/s", 2000.0, 1e-6, 1e9,
                      "cap on the servo walls' speed / specimen size"),
         integer_param("run.max_steps", 20000000, 1, 4000000000000, "step limit of the whole preparation"),
         integer_param("output.snapshot_interval", 20000, 0, 4000000000000,
@@ -66,7 +67,7 @@ SpecimenParams specimen_params(const ParamSet& p) {
     s.aspect_ratio = p.number("specimen.aspect_ratio");
     s.loose_solid_fraction = p.number("specimen.loose_solid_fraction");
     s.seed = static_cast<std::uint64_t>(p.integer("specimen.seed"));
-    s.gravity_scale = p.number("settling.gravity_scale");
+    s.gravity_stress_ratio = p.number("settling.gravity_stress_ratio");
     s.settle_unbalanced_force_ratio = p.number("settling.unbalanced_force_ratio");
     s.target_stress = p.number("compression.target_stress");
     s.target_void_ratio = p.number("compression.target_void_ratio");
@@ -216,6 +217,7 @@ class Preparation {
             footprint = w * w;
         }
         region.height = vs / (p_.loose_solid_fraction * footprint);
+        final_height_ = v_final / footprint;
         const Cloud cloud = generate_cloud(r, region, rng);
         s_.particles = dem::ParticleStore{};
         for (std::size_t k = 0; k < n; ++k)
@@ -255,18 +257,54 @@ class Preparation {
     }
 
     void settle() {
-        report_.gravity = 9.81 * p_.gravity_scale;
+        // Self-weight stress at the bottom: ρ (1 − n) g' H with the final height H and n = e/(1+e).
+        const double e_final = p_.target_void_ratio > 0.0 ? p_.target_void_ratio : 0.6;
+        const double h_final = final_height_;
+        report_.gravity = p_.gravity_stress_ratio * p_.target_stress /
+                          (density_ / (1.0 + e_final) * h_final);
         s_.integrator.gravity = Vec3(0, 0, -report_.gravity);
         const std::int64_t start = s_.step_count;
         const double friction = s_.contact.friction;
+        // Settled: the bottom platen carries the weight (the mould is frictionless) and the
+        // centre of mass has stopped sinking. The unbalanced-force ratio is only reported here:
+        // rattlers rolling on the surface keep it high long after the deposit has formed.
+        double weight = 0.0, r_mean = 0.0;
+        for (std::size_t k = 0; k < s_.particles.size(); ++k) {
+            weight += s_.particles.mass[k] * report_.gravity;
+            r_mean += s_.particles.radius[k];
+        }
+        r_mean /= static_cast<double>(s_.particles.size());
+        // Free fall of the cloud's top under locally damped gravity (acceleration (1 − α) g'):
+        // t = sqrt(2 H0 / ((1 − α) g')). Settling lasts at least that and ends once the deposit is
+        // carried and still, or twice that long: a frictional deposit without rolling resistance
+        // keeps creeping slowly, and the compression that follows consolidates it anyway.
+        // The cloud's top falls from H0 to about 1.1 H_final (a loose deposit).
+        const double h0 = s_.planes[1].point.z() - s_.planes[0].point.z();
+        const double fall = std::max(h0 - 1.1 * final_height_, 0.1 * h0);
+        const double fall_time =
+            std::sqrt(2.0 * fall / ((1.0 - s_.integrator.local_damping) * report_.gravity));
+        const double t0 = s_.time;
+        std::deque<double> zcm;
         for (;;) {
             s_.run(chunk);
-            observe("settling", 0.1 * std::min(1.0, static_cast<double>(s_.step_count - start) / 2e5));
-            const auto cc = dem::count_contacts(s_);
-            const bool resting = s_.planes[0].contact_count > 0 &&
-                                 cc.particle_contacts > s_.particles.size() &&
-                                 last_.unbalanced_force_ratio < p_.settle_unbalanced_force_ratio;
-            if (resting) break;
+            observe("settling", 0.1 * std::min(1.0, static_cast<double>(s_.step_count - start) / 5e5));
+            double z = 0.0, m = 0.0;
+            for (std::size_t k = 0; k < s_.particles.size(); ++k) {
+                z += s_.particles.mass[k] * s_.particles.position[k].z();
+                m += s_.particles.mass[k];
+            }
+            zcm.push_back(z / m);
+            if (zcm.size() > 10) zcm.pop_front();
+            const bool carried = s_.planes[0].normal_force > 0.95 * weight;
+            const bool still = zcm.size() == 10 && zcm.front() - zcm.back() < 0.02 * r_mean;
+            const double elapsed = s_.time - t0;
+            if (elapsed > fall_time &&
+                ((carried && still &&
+                  last_.unbalanced_force_ratio < p_.settle_unbalanced_force_ratio) ||
+                 elapsed > 2.0 * fall_time)) {
+                report_.settled_bottom_load_ratio = s_.planes[0].normal_force / weight;
+                break;
+            }
             check_budget("settling");
         }
         s_.contact.friction = friction;
@@ -309,22 +347,30 @@ class Preparation {
                std::abs(last_.radial_stress - p_.target_stress) <= p_.stress_tolerance;
     }
 
-    /// Run under servo control at friction μ until stresses are on target, the unbalanced force is
-    /// below `ufr` and the void ratio has stopped changing.
+    /// Run under servo control at friction μ until the stresses are on target, the unbalanced
+    /// force is below `ufr` and the void ratio has stopped changing (less than a tenth of the
+    /// void-ratio tolerance over the last 10 chunks), or `max_stage_steps` have passed with the
+    /// stresses on target.
     void equilibrate(const std::string& stage, double mu, double ufr, double f0, double f1) {
         s_.contact.friction = mu;
         std::deque<double> history;
         const std::int64_t start = s_.step_count;
+        const std::int64_t max_stage_steps = 400000;
         for (;;) {
             set_servos();
             s_.run(chunk);
-            const double done = std::min(1.0, static_cast<double>(s_.step_count - start) / 2e5);
+            const double done =
+                std::min(1.0, static_cast<double>(s_.step_count - start) / static_cast<double>(max_stage_steps));
             observe(stage, f0 + (f1 - f0) * done);
             history.push_back(last_.void_ratio);
             if (history.size() > 10) history.pop_front();
             const bool steady = history.size() == 10 &&
-                                std::abs(history.front() - history.back()) < 2e-4;
+                                std::abs(history.front() - history.back()) <
+                                    0.1 * p_.void_ratio_tolerance;
             if (stresses_on_target() && last_.unbalanced_force_ratio < ufr && steady) break;
+            if (stresses_on_target() && steady && s_.step_count - start > max_stage_steps &&
+                ufr >= 1e-2)
+                break; // a creeping frictional packing: good enough for an intermediate rung
             check_budget(stage);
         }
     }
@@ -333,10 +379,13 @@ class Preparation {
         const std::int64_t start = s_.step_count;
         const double e_target = p_.target_void_ratio;
         const double tol = p_.void_ratio_tolerance;
-        std::vector<double> ladder = {p_.final_friction, 0.3, 0.2, 0.12, 0.08, 0.05, 0.03, 0.015, 0.0};
-        ladder.erase(std::remove_if(ladder.begin() + 1, ladder.end(),
-                                    [&](double m) { return m >= p_.final_friction; }),
+        std::vector<double> ladder = {0.3, 0.2, 0.12, 0.08, 0.05, 0.03, 0.015, 0.0};
+        // Rungs above the final friction make no sense (the final state could not hold them).
+        ladder.erase(std::remove_if(ladder.begin(), ladder.end(),
+                                    [&](double m) { return m > p_.final_friction; }),
                      ladder.end());
+        if (p_.final_friction < 0.3 && (ladder.empty() || ladder.front() < p_.final_friction))
+            ladder.insert(ladder.begin(), p_.final_friction);
         if (e_target <= 0.0) ladder = {0.0};
         double mu_prev = ladder.front();
         for (std::size_t k = 0; k < ladder.size(); ++k) {
@@ -344,7 +393,7 @@ class Preparation {
             System before = s_;
             const double f0 = 0.1 + 0.8 * static_cast<double>(k) / static_cast<double>(ladder.size());
             const double f1 = 0.1 + 0.8 * static_cast<double>(k + 1) / static_cast<double>(ladder.size());
-            equilibrate("compression", mu, 1e-2, f0, f1);
+            equilibrate("compression", mu, 2e-2, f0, f1);
             double e = last_.void_ratio;
             report_.friction_ladder.emplace_back(mu, e);
             if (k == 0) report_.loosest_void_ratio = e;
@@ -367,7 +416,7 @@ class Preparation {
                 for (int b = 0; b < 5 && std::abs(e - e_target) > tol; ++b) {
                     s_ = before;
                     mu = 0.5 * (lo + hi);
-                    equilibrate("compression", mu, 1e-2, f0, f1);
+                    equilibrate("compression", mu, 2e-2, f0, f1);
                     e = last_.void_ratio;
                     report_.friction_ladder.emplace_back(mu, e);
                     if (std::abs(e - e_target) < std::abs(best_e - e_target)) {
@@ -414,6 +463,7 @@ class Preparation {
     double density_;
     const PreparationObserver& obs_;
     SpecimenGeometry geo_;
+    double final_height_ = 0.0;
     SpecimenMeasures last_;
     PreparationReport report_;
 };

@@ -22,17 +22,19 @@ struct SpecimenParams {
     std::string grading_curve;               ///< CSV "diameter_m,percent_passing"; "" = uniform
     std::string mould = "cylinder";          ///< "cylinder" or "box"
     double aspect_ratio = 2.0;               ///< final height / diameter (box: height / width)
-    double loose_solid_fraction = 0.30;      ///< of the generated cloud
+    double loose_solid_fraction = 0.40;      ///< of the generated cloud
     std::uint64_t seed = 1;
-    double gravity_scale = 2.0e4;            ///< settling gravity = this × 9.81 m/s²
-    double settle_unbalanced_force_ratio = 0.02;
+    /// Settling gravity g' is scaled so that the self-weight stress at the bottom of the settled
+    /// specimen, ρ (1 − n) g' H, equals this fraction of the target stress.
+    double gravity_stress_ratio = 4.0;
+    double settle_unbalanced_force_ratio = 0.5;
     double target_stress = 80e3;             ///< [Pa]
     double target_void_ratio = 0.66;         ///< ≤ 0: no void-ratio target (densest at μ = 0)
     double void_ratio_tolerance = 0.01;
     double stress_tolerance = 2e3;           ///< [Pa]
     double final_unbalanced_force_ratio = 1e-3;
     double final_friction = 0.5;
-    double max_strain_rate = 200.0;          ///< cap on the servo walls' strain rate [1/s]
+    double max_strain_rate = 2000.0;         ///< cap on the servo walls' strain rate [1/s]
     std::int64_t max_steps = 20000000;       ///< for the whole preparation
     std::int64_t snapshot_interval = 20000;  ///< steps between ParaView snapshots (0 = stage ends)
 };
@@ -71,6 +73,7 @@ struct PreparationReport {
     double compression_friction = 0; ///< μ at which the target void ratio was reached
     double loosest_void_ratio = 0;   ///< reached at the first (highest-friction) compression
     double settled_void_ratio = 0;
+    double settled_bottom_load_ratio = 0; ///< bottom platen force / weight at the end of settling
     double gravity = 0;              ///< settling gravity used [m/s²]
     std::int64_t steps = 0;
     std::int64_t settle_steps = 0, compression_steps = 0, relax_steps = 0;

@@ -1,0 +1,149 @@
+// dempnm bench dem: DEM step throughput on a packing (or a generated compressed packing), one JSON
+// line: particles, steps, threads, contacts_per_particle, seconds, particle_steps_per_second.
+#include "case_util.hpp"
+#include "commands.hpp"
+#include "dempnm/core/error.hpp"
+#include "dempnm/core/timer.hpp"
+#include "dempnm/dem/dem_parameters.hpp"
+#include "dempnm/dem/measure.hpp"
+#include "dempnm/io/atomic_file.hpp"
+#include "dempnm/io/json.hpp"
+#include "dempnm/io/packing_csv.hpp"
+#include "dempnm/io/dem_output.hpp"
+#include "dempnm/lab/specimen.hpp"
+
+#include <cstdio>
+#include <cstdlib>
+#include <sstream>
+
+namespace dempnm::app {
+namespace {
+
+struct BenchDemOptions {
+    std::string packing;
+    std::string box;
+    std::int64_t steps = 2000;
+    int threads = 0;
+    std::int64_t generate = 20000;
+    std::string write_packing;
+    std::int64_t seed = 1;
+};
+
+std::vector<double> parse_list(const std::string& text, const std::string& option, std::size_t n) {
+    std::vector<double> v;
+    std::stringstream ss(text);
+    std::string item;
+    while (std::getline(ss, item, ',')) {
+        try {
+            std::size_t used = 0;
+            v.push_back(std::stod(item, &used));
+            if (used != item.size()) throw std::invalid_argument(item);
+        } catch (const std::exception&) {
+            throw InputError(option + ": '" + item + "' is not a number (in '" + text + "')");
+        }
+    }
+    if (v.size() != n)
+        throw InputError(option + ": found " + std::to_string(v.size()) + " values in '" + text +
+                         "', expected " + std::to_string(n));
+    return v;
+}
+
+/// A compressed box packing with the paper's grading: densest state at 80 kPa (friction 0 during
+/// compression), then friction 0.5 restored: 5–6 contacts per particle.
+io::Packing generate_packing(std::int64_t n, std::int64_t seed) {
+    ParamSet params(join_schemas({lab::specimen_schema(), dem::dem_schema()}));
+    params.set_integer("specimen.particles", n, "--generate");
+    params.set_integer("specimen.seed", seed, "--seed");
+    params.set_text("specimen.mould", "box", "bench");
+    params.set_number("specimen.aspect_ratio", 1.0, "bench");
+    params.set_number("compression.target_void_ratio", 0.0, "bench");
+    params.set_number("compression.final_unbalanced_force_ratio", 1e-2, "bench");
+    lab::SpecimenParams sp = lab::specimen_params(params);
+    dem::System s;
+    dem::apply_dem_parameters(params, s);
+    std::fprintf(stderr, "bench dem: generating a compressed packing of %lld spheres...\n",
+                 static_cast<long long>(n));
+    const auto rep = lab::prepare_specimen(sp, s, dem::particle_density(params), {});
+    std::fprintf(stderr, "bench dem: generated e = %.3f, Z = %.2f in %.0f s\n",
+                 rep.final.void_ratio, rep.final.coordination, rep.seconds);
+    return io::packing_of(s);
+}
+
+void run_bench_dem(const BenchDemOptions& o) {
+    const int threads = use_threads(o.threads);
+    io::Packing packing;
+    if (!o.packing.empty()) {
+        packing = io::read_packing_csv(o.packing);
+    } else {
+        packing = generate_packing(o.generate, o.seed);
+    }
+    if (!o.write_packing.empty()) io::write_packing_csv(o.write_packing, packing);
+
+    ParamSet params(dem::dem_schema());
+    dem::System s;
+    dem::apply_dem_parameters(params, s);
+    const double density = dem::particle_density(params);
+    Vec3 lo = packing.centres[0], hi = packing.centres[0];
+    for (std::size_t k = 0; k < packing.size(); ++k) {
+        s.particles.add(packing.centres[k], packing.radii[k], density, static_cast<std::int64_t>(k));
+        lo = lo.cwiseMin(packing.centres[k] - Vec3::Constant(packing.radii[k]));
+        hi = hi.cwiseMax(packing.centres[k] + Vec3::Constant(packing.radii[k]));
+    }
+    if (!o.box.empty()) {
+        const auto b = parse_list(o.box, "--box", 6);
+        lo = Vec3(b[0], b[1], b[2]);
+        hi = Vec3(b[3], b[4], b[5]);
+    }
+    for (int d = 0; d < 3; ++d) {
+        dem::PlaneWall a, b;
+        a.point = lo;
+        a.normal = Vec3::Unit(d);
+        b.point = hi;
+        b.normal = -Vec3::Unit(d);
+        s.planes.push_back(a);
+        s.planes.push_back(b);
+    }
+    // Warm-up: the first Verlet build, the timestep and the first steps are not timed.
+    s.run(50);
+    const auto cc0 = dem::count_contacts(s);
+    const std::int64_t rebuilds0 = s.rebuild_count;
+    Timer timer;
+    s.run(o.steps);
+    const double seconds = timer.seconds();
+    const auto cc = dem::count_contacts(s);
+    const double n = static_cast<double>(s.particles.size());
+    io::JsonObject j;
+    j.add("benchmark", "dem")
+        .add("particles", s.particles.size())
+        .add("steps", o.steps)
+        .add("threads", threads)
+        .add("contacts_per_particle", cc.coordination)
+        .add("contacts_per_particle_start", cc0.coordination)
+        .add("verlet_pairs_per_particle", static_cast<double>(s.pairs.size()) / n)
+        .add("rebuilds", s.rebuild_count - rebuilds0)
+        .add("timestep_s", s.dt)
+        .add("seconds", seconds)
+        .add("particle_steps_per_second", n * static_cast<double>(o.steps) / seconds);
+    std::printf("%s\n", j.line().c_str());
+}
+
+} // namespace
+
+void register_bench_dem(CLI::App& bench) {
+    auto o = std::make_shared<BenchDemOptions>();
+    auto* cmd = bench.add_subcommand("dem", "DEM step throughput (particle-steps per second)");
+    cmd->add_option("--packing", o->packing, "packing CSV (x,y,z,r); default: generate one")
+        ->check(CLI::ExistingFile);
+    cmd->add_option("--box", o->box, "walls xmin,ymin,zmin,xmax,ymax,zmax (default: bounding box)");
+    cmd->add_option("--steps", o->steps, "timed steps")->check(CLI::PositiveNumber)->capture_default_str();
+    cmd->add_option("--threads", o->threads, "OpenMP threads (0 = all cores)")->check(CLI::NonNegativeNumber);
+    cmd->add_option("--generate", o->generate,
+                    "without --packing: spheres of the generated compressed packing")
+        ->check(CLI::Range(std::int64_t{10}, std::int64_t{10000000}))
+        ->capture_default_str();
+    cmd->add_option("--seed", o->seed, "seed of the generated packing")->capture_default_str();
+    cmd->add_option("--write-packing", o->write_packing, "also write the packing used to this CSV");
+    cmd->callback([o] { run_bench_dem(*o); });
+}
+
+} // namespace dempnm::app

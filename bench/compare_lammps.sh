@@ -1,0 +1,160 @@
+#!/usr/bin/env bash
+# Side-by-side DEM step throughput: `dempnm bench dem` against LAMMPS (bench/lammps/in.dem_bench)
+# on the same packing, 1 thread / 1 MPI rank and 2 threads / 2 MPI ranks.
+#
+#   bench/compare_lammps.sh PACKING.csv [STEPS] [REPEATS]
+#
+#   STEPS    timed steps per run (default 2000, as `dempnm bench dem`)
+#   REPEATS  runs of each code at each thread count (default 5); the median is reported
+#
+# Environment (all optional):
+#   DEMPNM    our executable         (default: build/release/apps/dempnm/dempnm)
+#   LMP       LAMMPS executable      (default: lmp)
+#   MPIRUN    MPI launcher           (default: mpirun)
+#   MPIRUN_FLAGS  extra launcher flags (default: --bind-to none; root adds --allow-run-as-root)
+#   THREADS   thread / rank counts   (default: "1 2")
+#   WORKDIR   where the data file, the logs and summary.json go
+#             (default: build/compare_lammps/<packing name>)
+#   PYTHON    python 3               (default: /usr/bin/python3)
+#
+# Prints a table and one JSON line (also written to WORKDIR/summary.json). LAMMPS particle-steps
+# per second = atoms x steps / the "Loop time" of the timed run; ours = its JSON
+# particle_steps_per_second. Both leave 50 warm-up steps untimed.
+set -euo pipefail
+
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+root="$(cd "$here/.." && pwd)"
+
+if [[ $# -lt 1 || $# -gt 3 || "$1" == "-h" || "$1" == "--help" ]]; then
+    sed -n '2,22p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
+    [[ $# -ge 1 && ( "$1" == "-h" || "$1" == "--help" ) ]] && exit 0
+    exit 2
+fi
+packing="$1"
+steps="${2:-2000}"
+repeats="${3:-5}"
+[[ -f "$packing" ]] || { echo "compare_lammps: no packing file '$packing'" >&2; exit 2; }
+[[ "$steps" =~ ^[1-9][0-9]*$ ]] || { echo "compare_lammps: STEPS must be a positive integer, got '$steps'" >&2; exit 2; }
+[[ "$repeats" =~ ^[1-9][0-9]*$ ]] || { echo "compare_lammps: REPEATS must be a positive integer, got '$repeats'" >&2; exit 2; }
+
+dempnm="${DEMPNM:-$root/build/release/apps/dempnm/dempnm}"
+lmp="${LMP:-lmp}"
+mpirun="${MPIRUN:-mpirun}"
+py="${PYTHON:-/usr/bin/python3}"
+threads_list="${THREADS:-1 2}"
+mpiflags="${MPIRUN_FLAGS:---bind-to none}"
+[[ "$(id -u)" == 0 ]] && mpiflags="--allow-run-as-root $mpiflags"
+mpiflags="--oversubscribe $mpiflags"
+input="$here/lammps/in.dem_bench"
+
+[[ -x "$dempnm" ]] || { echo "compare_lammps: no dempnm executable at '$dempnm' (build it or set DEMPNM)" >&2; exit 2; }
+command -v "$lmp" >/dev/null || { echo "compare_lammps: LAMMPS '$lmp' not found (set LMP)" >&2; exit 2; }
+command -v "$mpirun" >/dev/null || { echo "compare_lammps: '$mpirun' not found (set MPIRUN)" >&2; exit 2; }
+
+name="$(basename "$packing")"
+name="${name%.*}"
+wd="${WORKDIR:-$root/build/compare_lammps/$name}"
+mkdir -p "$wd"
+rm -f "$wd"/dempnm_t*.json "$wd"/lammps_t*.log "$wd"/summary.json
+
+echo "compare_lammps: converting $packing -> $wd/$name.data" >&2
+"$py" "$here/lammps/csv_to_data.py" "$packing" "$wd/$name.data" > "$wd/packing.json"
+read -r kn skin < <("$py" -c 'import json,sys; d=json.load(open(sys.argv[1])); print(repr(d["kn_mean"]), repr(d["skin"]))' "$wd/packing.json")
+
+run_ours() { # threads rep
+    "$dempnm" bench dem --packing "$packing" --steps "$steps" --threads "$1" \
+        > "$wd/dempnm_t$1_r$2.json"
+}
+run_lammps() { # threads rep dt
+    OMP_NUM_THREADS=1 "$mpirun" $mpiflags -np "$1" "$lmp" -in "$input" -nocite -echo none \
+        -var data "$wd/$name.data" -var kn "$kn" -var dt "$3" -var steps "$steps" \
+        -var skin "$skin" -log "$wd/lammps_t$1_r$2.log" -screen none
+}
+
+# Our timestep (automatic) is read from our first run and given to LAMMPS.
+dt=""
+for t in $threads_list; do
+    for ((r = 1; r <= repeats; r++)); do
+        # Alternate the two codes so that background load hits both alike.
+        echo "compare_lammps: threads $t, repeat $r/$repeats: dempnm" >&2
+        run_ours "$t" "$r"
+        if [[ -z "$dt" ]]; then
+            dt="$("$py" -c 'import json,sys; print(repr(json.loads(open(sys.argv[1]).read().strip().splitlines()[-1])["timestep_s"]))' "$wd/dempnm_t${t}_r$r.json")"
+            echo "compare_lammps: timestep $dt s, Kn $kn N/m, skin $skin m" >&2
+        fi
+        echo "compare_lammps: threads $t, repeat $r/$repeats: LAMMPS ($t MPI rank(s))" >&2
+        run_lammps "$t" "$r" "$dt"
+    done
+done
+
+"$py" - "$wd" "$packing" "$steps" "$repeats" "$dt" "$threads_list" <<'EOF'
+import json, re, statistics, sys
+wd, packing, steps, repeats, dt, threads_list = sys.argv[1:7]
+steps, repeats, dt = int(steps), int(repeats), float(dt)
+pk = json.load(open(f"{wd}/packing.json"))
+
+def ours(t, r):
+    with open(f"{wd}/dempnm_t{t}_r{r}.json") as f:
+        return json.loads(f.read().strip().splitlines()[-1])
+
+loop_re = re.compile(r"Loop time of (\S+) on (\d+) procs for (\d+) steps with (\d+) atoms")
+def lammps(t, r):
+    path = f"{wd}/lammps_t{t}_r{r}.log"
+    text = open(path).read()
+    m = re.search(r"^DEMBENCH_TIMED_BEGIN$(.*?)^DEMBENCH_TIMED_END$", text, re.M | re.S)
+    if not m:
+        sys.exit(f"compare_lammps: {path}: no timed run (markers missing)")
+    timed = m[1]
+    m = loop_re.search(timed)
+    if not m:
+        sys.exit(f"compare_lammps: {path}: no 'Loop time' line in the timed run")
+    secs, procs, nsteps, atoms = float(m[1]), int(m[2]), int(m[3]), int(m[4])
+    if nsteps != steps:
+        sys.exit(f"compare_lammps: {path}: timed run has {nsteps} steps, expected {steps}")
+    builds = re.search(r"Neighbor list builds = (\d+)", timed)
+    dangerous = re.search(r"Dangerous builds = (\d+)", timed)
+    z = re.search(r"^DEMBENCH_CONTACTS_PER_PARTICLE ([-+.0-9eE]+)$", text, re.M)
+    return {"procs": procs, "atoms": atoms, "seconds": secs, "psps": atoms * nsteps / secs,
+            "rebuilds": int(builds[1]) if builds else None,
+            "dangerous_builds": int(dangerous[1]) if dangerous else None,
+            "contacts_per_particle": float(z[1]) if z else None}
+
+rows = []
+for t in threads_list.split():
+    o = [ours(t, r) for r in range(1, repeats + 1)]
+    l = [lammps(t, r) for r in range(1, repeats + 1)]
+    om = statistics.median(x["particle_steps_per_second"] for x in o)
+    lm = statistics.median(x["psps"] for x in l)
+    rows.append({
+        "threads": int(t),
+        "dempnm_psps_median": om,
+        "lammps_psps_median": lm,
+        "ratio_dempnm_over_lammps": om / lm,
+        "dempnm_psps": [x["particle_steps_per_second"] for x in o],
+        "lammps_psps": [x["psps"] for x in l],
+        "dempnm_contacts_per_particle": o[-1]["contacts_per_particle"],
+        "lammps_contacts_per_particle": l[-1]["contacts_per_particle"],
+        "dempnm_rebuilds": o[-1].get("rebuilds"),
+        "lammps_rebuilds": l[-1]["rebuilds"],
+        "lammps_dangerous_builds": l[-1]["dangerous_builds"],
+    })
+
+n = pk["particles"]
+print(f"packing {packing}: {n} particles, Z0 = {pk['contacts_per_particle']:.2f}, "
+      f"steps {steps}, repeats {repeats}, dt {dt:.4g} s, LAMMPS Kn {pk['kn_mean']:.4g} N/m "
+      f"(our kn {pk['kn_min']:.4g}..{pk['kn_max']:.4g}), skin {pk['skin']:.4g} m")
+hdr = f"{'threads':>7}  {'dempnm [p-steps/s]':>19}  {'LAMMPS [p-steps/s]':>19}  {'ours/LAMMPS':>11}  {'Z ours/LAMMPS':>13}"
+print(hdr)
+print("-" * len(hdr))
+for r in rows:
+    z = f"{r['dempnm_contacts_per_particle']:.2f}/{r['lammps_contacts_per_particle']:.2f}" \
+        if r["lammps_contacts_per_particle"] is not None else "-"
+    print(f"{r['threads']:>7}  {r['dempnm_psps_median']:>19.4g}  {r['lammps_psps_median']:>19.4g}  "
+          f"{r['ratio_dempnm_over_lammps']:>11.3f}  {z:>13}")
+summary = {"benchmark": "dem_vs_lammps", "packing": packing, "particles": n, "steps": steps,
+           "repeats": repeats, "timestep_s": dt, "lammps_kn": pk["kn_mean"], "skin": pk["skin"],
+           "results": rows}
+line = json.dumps(summary)
+open(f"{wd}/summary.json", "w").write(line + "\n")
+print(line)
+EOF
