@@ -70,7 +70,9 @@ TEST(PnmSwrc, PrimaryDrainageStaircaseIsMonotoneAndBounded) {
             EXPECT_GT(b.suction, a.suction);
             EXPECT_LE(b.degree_of_saturation, a.degree_of_saturation);
             // Air reaches an interior pore only through a throat it can enter.
-            if (b.degree_of_saturation < 1.0) EXPECT_GE(b.suction, min_pe);
+            if (b.degree_of_saturation < 1.0) {
+                EXPECT_GE(b.suction, min_pe);
+            }
         }
     }
     EXPECT_TRUE(wetting);
@@ -137,8 +139,9 @@ TEST(PnmSwrc, StepsLandOnTheEventStaircase) {
     const auto& ev = events_run();
     SwrcSettings s = settings();
     s.events = false;
-    for (std::size_t i = 1; i < ev.curve.size() && ev.curve[i].drying; i += ev.curve.size() / 25)
-        s.suctions.push_back(ev.curve[i].suction);
+    std::size_t n_dry = 0;
+    while (n_dry < ev.curve.size() && ev.curve[n_dry].drying) ++n_dry;
+    for (std::size_t i = 1; i < n_dry; i += n_dry / 25) s.suctions.push_back(ev.curve[i].suction);
     const auto st = run_swrc(packing().centres, packing().radii, s);
     std::size_t checked = 0;
     for (std::size_t i = 1; i < st.curve.size(); ++i) {

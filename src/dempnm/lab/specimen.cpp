@@ -46,6 +46,9 @@ std::vector<ParamSpec> specimen_schema() {
                      "relaxation ends below this unbalanced-force ratio"),
         number_param("compression.final_friction", "-", 0.5, 0.0, 10.0,
                      "inter-particle friction restored after compression"),
+        number_param("compression.stiffness_scale", "-", 0.01, 1e-6, 1.0,
+                     "contact stiffness factor during settling and compression (restored for "
+                     "the final relaxation)"),
         number_param("compression.max_strain_rate", "1/s", 2000.0, 1e-6, 1e9,
                      "cap on the servo walls' speed / specimen size"),
         integer_param("run.max_steps", 20000000, 1, 4000000000000, "step limit of the whole preparation"),
@@ -76,6 +79,7 @@ SpecimenParams specimen_params(const ParamSet& p) {
     s.final_unbalanced_force_ratio = p.number("compression.final_unbalanced_force_ratio");
     s.final_friction = p.number("compression.final_friction");
     s.max_strain_rate = p.number("compression.max_strain_rate");
+    s.stiffness_scale = p.number("compression.stiffness_scale");
     s.max_steps = p.integer("run.max_steps");
     s.snapshot_interval = p.integer("output.snapshot_interval");
     return s;
@@ -179,8 +183,17 @@ class Preparation {
     PreparationReport run() {
         Timer timer;
         generate();
+        const double modulus = s_.contact.youngs_modulus;
+        const double wall_kn = s_.wall_contact.normal_stiffness;
+        s_.contact.youngs_modulus = modulus * p_.stiffness_scale;
+        s_.wall_contact.normal_stiffness = wall_kn * p_.stiffness_scale;
+        s_.list_valid = false;
         settle();
         compress();
+        s_.contact.youngs_modulus = modulus;
+        s_.wall_contact.normal_stiffness = wall_kn;
+        s_.list_valid = false; // the pair stiffnesses are cached in the list
+        s_.dt = 0.0;
         relax();
         report_.final = geo_.measure(s_);
         report_.steps = s_.step_count;

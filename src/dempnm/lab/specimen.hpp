@@ -34,6 +34,12 @@ struct SpecimenParams {
     double stress_tolerance = 2e3;           ///< [Pa]
     double final_unbalanced_force_ratio = 1e-3;
     double final_friction = 0.5;
+    /// Contact stiffnesses (particle E* and wall kn) are multiplied by this during settling and
+    /// compression and restored for the final relaxation. At 80 kPa the overlaps stay below
+    /// 1e-4 of a radius even at 1 % stiffness, so the packing's geometry is unchanged, while the
+    /// timestep grows by 1/sqrt(scale) (the rearrangements are governed by the inertial time
+    /// d·sqrt(ρ/p), not by the contact stiffness).
+    double stiffness_scale = 0.01;
     double max_strain_rate = 2000.0;         ///< cap on the servo walls' strain rate [1/s]
     std::int64_t max_steps = 20000000;       ///< for the whole preparation
     std::int64_t snapshot_interval = 20000;  ///< steps between ParaView snapshots (0 = stage ends)

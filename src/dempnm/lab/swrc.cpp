@@ -223,6 +223,12 @@ pnm::InvasionNetwork invasion_network(const pnm::PoreNetwork& net, const SwrcSet
         if (!s.include_boundary_pores && net.pore_boundary[p]) counted[p] = 0;
     }
     if (s.drainage_pore_body_check) in.pore_drainage_pressure = in.pore_imbibition_pressure;
+    // Water cannot re-enter a pore body at a suction where air could enter it again through one of
+    // its throats: P_imb ≤ min P_e over the pore's throats (else flat pores would flip-flop).
+    for (std::size_t t = 0; t < net.throat_count(); ++t)
+        for (Index p : net.throat_pores[t])
+            in.pore_imbibition_pressure[p] =
+                std::min(in.pore_imbibition_pressure[p], net.throat_entry_pressure[t]);
     if (std::count(in.air_reservoir.begin(), in.air_reservoir.end(), 1) == 0)
         throw InputError("swrc: no pore touches the air reservoir's faces (reservoir.air)");
     return in;
@@ -242,6 +248,14 @@ void append_event_points(std::span<const pnm::InvasionEvent> events, bool drying
         if (counted[e.pore]) water += sign * v;
         air_pores = drying ? air_pores + 1 : air_pores - 1;
         if (k + 1 < events.size() && events[k + 1].suction == e.suction) continue;
+        if (!curve.empty() && curve.back().suction == e.suction && curve.back().drying == drying) {
+            // Same suction as the point before (e.g. the reservoir pores at s = 0+): update it.
+            curve.back().degree_of_saturation = counted_volume > 0.0 ? water / counted_volume : 1.0;
+            curve.back().degree_of_saturation_all =
+                total_volume > 0.0 ? water_all / total_volume : 1.0;
+            curve.back().air_pores = air_pores;
+            continue;
+        }
         SwrcPoint pt = start;
         pt.suction = e.suction;
         pt.degree_of_saturation = counted_volume > 0.0 ? water / counted_volume : 1.0;

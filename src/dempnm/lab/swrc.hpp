@@ -54,8 +54,9 @@ std::uint8_t parse_faces(const std::string& text, int axis, const std::string& k
 /// Numbers separated by commas (or spaces); `key` names the parameter in errors.
 std::vector<double> parse_number_list(const std::string& text, const std::string& key);
 
-/// The invasion graph of a network with the settings' reservoirs and pore-body thresholds;
-/// `counted` receives the pores that count in S_r.
+/// The invasion graph of a network with the settings' reservoirs and pore-body thresholds
+/// (P_imb = min(f γ cosθ / R_b, the smallest P_e of the pore's throats)); `counted` receives the
+/// pores that count in S_r.
 pnm::InvasionNetwork invasion_network(const pnm::PoreNetwork& network, const SwrcSettings& settings,
                                       std::vector<std::uint8_t>& counted);
 
@@ -107,7 +108,8 @@ struct SwrcResult {
 };
 
 /// Curve points from invasion events, starting at `start` (the point before them): one point
-/// per distinct suction (the state after every event at that suction). `water` and `water_all`
+/// per distinct suction (the state after every event at that suction); events at the suction of
+/// the curve's last point of the same branch update that point. `water` and `water_all`
 /// are the water volumes before the events (counted pores, all pores); they are updated.
 void append_event_points(std::span<const pnm::InvasionEvent> events, bool drying,
                          std::span<const double> pore_volume, std::span<const std::uint8_t> counted,

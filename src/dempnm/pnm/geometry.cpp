@@ -404,33 +404,47 @@ double msp_radius(const ThroatSection& s, double r_ins) {
     const double r_max = r_ins;
     if (r_min >= r_max) return r_max;
     double a = r_min, b = r_max;
-    double ga = msp_balance_times_r(s, a), gb = msp_balance_times_r(s, b);
+    double gb = msp_balance_times_r(s, b);
+    if (gb < 0.0) return r_max; // YADE: ΔF(r_max) < 0
+    // G(r) → −A_void as r → 0: no need to evaluate G at a vanishing r_min (touching spheres).
+    double ga = r_min > 1e-6 * r_ins ? msp_balance_times_r(s, a) : -throat_void_area(s);
     // YADE's rules when the bracket holds no sign change (on ΔF = G/r).
-    if (ga / a > gb / b || gb < 0.0) return r_max;
+    if (ga / a > gb / b) return r_max;
     if (ga > 0.0) return r_min;
-    // Illinois (modified regula falsi) on the smooth G(r) = r ΔF(r): keeps the bracket.
+    // Secant steps from r = 0.6 r_ins (the root is near 0.57 r_ins for touching spheres, model-brief
+    // §1.4), kept inside the bracket [a, b] (bisection when a step leaves it): G is smooth and
+    // nearly linear there, so few steps reach the tolerance.
     const double tol = 1e-13 * r_ins;
-    int side = 0;
-    double previous = r_max;
-    for (int it = 0; it < 100 && b - a > tol; ++it) {
-        double c = (ga * b - gb * a) / (ga - gb);
-        if (!(c > a && c < b)) c = 0.5 * (a + b);
-        const double gc = msp_balance_times_r(s, c);
-        if (gc == 0.0 || std::abs(c - previous) < tol) return c;
-        previous = c;
-        if (gc > 0.0) {
-            b = c;
-            gb = gc;
-            if (side == 1) ga *= 0.5;
-            side = 1;
-        } else {
-            a = c;
-            ga = gc;
-            if (side == -1) gb *= 0.5;
-            side = -1;
-        }
+    double x0 = std::clamp(0.6 * r_ins, a + 0.01 * (b - a), b - 0.01 * (b - a));
+    double g0 = msp_balance_times_r(s, x0);
+    if (g0 == 0.0) return x0;
+    if (g0 < 0.0) {
+        a = x0;
+        ga = g0;
+    } else {
+        b = x0;
+        gb = g0;
     }
-    return std::abs(ga) < std::abs(gb) ? a : b;
+    // Second point: the bracket end nearer the root's side.
+    double x1 = g0 < 0.0 ? b : a, g1 = g0 < 0.0 ? gb : ga;
+    for (int it = 0; it < 100; ++it) {
+        double x = x0 - g0 * (x0 - x1) / (g0 - g1);
+        if (!(x > a && x < b)) x = 0.5 * (a + b);
+        const double g = msp_balance_times_r(s, x);
+        if (g == 0.0 || std::abs(x - x0) < tol || b - a < tol) return x;
+        if (g < 0.0) {
+            a = x;
+            ga = g;
+        } else {
+            b = x;
+            gb = g;
+        }
+        x1 = x0;
+        g1 = g0;
+        x0 = x;
+        g0 = g;
+    }
+    return x0;
 }
 
 double entry_pressure_msp(double surface_tension, double r_msp) {

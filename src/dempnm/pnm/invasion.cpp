@@ -112,9 +112,9 @@ Invasion::Invasion(InvasionNetwork network, bool trapping, TrappingAlgorithm alg
     if (trapping_) label_components(true); // water not reaching the water reservoir is trapped
 }
 
-bool Invasion::defending_edge(Index t, bool drainage) const {
-    return open_[t] && (drainage || invaded_[t]);
-}
+// Both phases are connected through every open throat between two pores holding them (YADE's
+// reservoir flood-fill: adjacency, no throat test).
+bool Invasion::defending_edge(Index t, bool /*drainage*/) const { return open_[t] != 0; }
 
 double Invasion::threshold(Index t, Index q, bool drainage) const {
     const double pe = net_.throat_entry_pressure[t];
@@ -304,8 +304,8 @@ void Invasion::step(double s, bool drainage, std::vector<InvasionEvent>* events)
 
     std::priority_queue<Candidate, std::vector<Candidate>, Later> heap;
     std::vector<Index> pending;
-    // Queue the candidates next to newly invading pores; join trapped clusters of the invading
-    // phase that they touch (imbibition: at once, water to water; drainage: when s ≥ P_e).
+    // Queue the candidates next to newly invading pores; a trapped cluster of the invading phase
+    // that they touch joins it at once.
     const auto join_cluster = [&](Index k) {
         std::vector<Index> stack{k};
         while (!stack.empty()) {
@@ -316,8 +316,7 @@ void Invasion::step(double s, bool drainage, std::vector<InvasionEvent>* events)
             pending.push_back(x);
             for (Index e = adj_offsets_[x]; e < adj_offsets_[x + 1]; ++e) {
                 const auto [t, y] = adj_[e];
-                if (open_[t] && (!drainage || invaded_[t]) && state_[y] == inv_trap)
-                    stack.push_back(y);
+                if (open_[t] && state_[y] == inv_trap) stack.push_back(y);
             }
         }
     };
@@ -330,12 +329,9 @@ void Invasion::step(double s, bool drainage, std::vector<InvasionEvent>* events)
                 if (!open_[t]) continue;
                 if (state_[k] == def && !outlet[k]) {
                     const double th = threshold(t, k, drainage);
-                    heap.push({drainage ? th : -th, k, t, q, false});
+                    heap.push({drainage ? th : -th, k, t});
                 } else if (state_[k] == inv_trap) {
-                    if (drainage)
-                        heap.push({net_.throat_entry_pressure[t], k, t, q, true});
-                    else
-                        join_cluster(k);
+                    join_cluster(k);
                 }
             }
         }
@@ -347,7 +343,7 @@ void Invasion::step(double s, bool drainage, std::vector<InvasionEvent>* events)
     if (drainage && s > 0.0)
         for (std::size_t p = 0; p < np; ++p)
             if (net_.air_reservoir[p] && state_[p] == def)
-                heap.push({0.0, static_cast<Index>(p), -1, -1, false});
+                heap.push({0.0, static_cast<Index>(p), -1});
 
     struct Tentative {
         Index pore, throat;
@@ -370,13 +366,6 @@ void Invasion::step(double s, bool drainage, std::vector<InvasionEvent>* events)
         const double th = drainage ? c.key : -c.key;
         if (drainage ? !(th <= s) : !(th >= s)) break;
         heap.pop();
-        if (c.merge) {
-            if (state_[c.pore] == inv_trap && state_[c.source] == inv) {
-                join_cluster(c.pore);
-                flush_pending();
-            }
-            continue;
-        }
         if (state_[c.pore] != def) continue; // stale: entered already, or trapped meanwhile
         state_[c.pore] = inv;
         if (forward) {

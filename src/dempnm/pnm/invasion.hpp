@@ -8,9 +8,9 @@
 //   reservoir is drained when s ≥ P_d = max(P_e(t), P_body(q)) (P_body optional, YADE's γ/R_b).
 // * Imbibition at suction s: an air pore q adjacent through t to water connected to the water
 //   reservoir is refilled when s ≤ P_i = min(P_e(t), P_imb(q)), P_imb = f γ/R_b (YADE).
-// * Trapping: a water (air) pore whose cluster — water pores joined by open throats (air pores
-//   joined by air-filled throats) — holds no water- (air-) reservoir pore is trapped and never
-//   changes phase until its cluster is joined again by the invading phase of the other process.
+// * Trapping: a water (air) pore whose cluster — pores of that phase joined by open throats (YADE's
+//   reservoir flood-fill: adjacency) — holds no water- (air-) reservoir pore is trapped and never
+//   changes phase until the other process's invading phase reaches it and it joins again.
 // * Reservoir pores: air-reservoir pores turn air at any s > 0 (through a virtual throat of
 //   P_e = 0) and are never refilled; water-reservoir pores are never drained. A throat with
 //   P_e = ∞ (no inscribed circle) is closed to both phases.
@@ -102,11 +102,9 @@ class Invasion {
 
   private:
     struct Candidate {
-        double key;     // threshold, negated for imbibition (the heap pops the smallest key)
-        Index pore;     // pore to enter
-        Index throat;   // through this throat (−1: reservoir)
-        Index source;   // invading pore on the other side (−1: reservoir)
-        bool merge;     // joins a trapped cluster of the invading phase
+        double key;   // threshold, negated for imbibition (the heap pops the smallest key)
+        Index pore;   // pore to enter
+        Index throat; // through this throat (−1: reservoir)
     };
     struct Later {
         bool operator()(const Candidate& a, const Candidate& b) const;

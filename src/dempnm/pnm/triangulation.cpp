@@ -18,8 +18,11 @@ namespace {
 using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 using VertexBase = CGAL::Triangulation_vertex_base_with_info_3<
     Index, Kernel, CGAL::Regular_triangulation_vertex_base_3<Kernel>>;
+// Hidden points are found from the vertices' info, so the cells need not keep them (faster).
 using CellBase = CGAL::Triangulation_cell_base_with_info_3<
-    Index, Kernel, CGAL::Regular_triangulation_cell_base_3<Kernel>>;
+    Index, Kernel,
+    CGAL::Regular_triangulation_cell_base_3<Kernel, CGAL::Triangulation_cell_base_3<Kernel>,
+                                            CGAL::Discard_hidden_points>>;
 using Tds = CGAL::Triangulation_data_structure_3<VertexBase, CellBase>;
 using Regular = CGAL::Regular_triangulation_3<Kernel, Tds>;
 using Point = Kernel::Point_3;

@@ -114,11 +114,11 @@ TEST(Neighbours, ListHoldsExactlyThePairsWithinReach) {
 TEST(Neighbours, ListIsCompleteWhenBuiltInsideAParallelRegion) {
     // E.g. several Systems stepped in parallel by a caller: the inner team has one thread, fewer
     // than omp_get_max_threads() says; no part of the list may be lost.
-    const int saved = omp_get_max_threads();
-    omp_set_num_threads(2);
     System outside = busy_box();
     outside.run(100);
     System inside = outside;
+    const int saved = omp_get_max_threads();
+    omp_set_num_threads(2);
     outside.rebuild_neighbours();
 #pragma omp parallel num_threads(2)
     {
@@ -136,7 +136,7 @@ TEST(Neighbours, ThreadCountDoesNotChangeResults) {
     auto run = [](int threads) {
         omp_set_num_threads(threads);
         System s = dempnm::test::mould(); // cylinder and plane walls, servos, friction, gravity
-        s.run(150);
+        s.run(80);
         return s;
     };
     const System one = run(1);

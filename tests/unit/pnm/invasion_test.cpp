@@ -119,14 +119,16 @@ TEST(PnmInvasion, LoopKeepsWaterConnected) {
     }
 }
 
-// After complete drainage, water re-enters from pore 3 (water reservoir) at P_i = min(P_e, P_body);
-// refilling pore 1 cuts the side branch 4–5 off from the air reservoir (pore 0): trapped air.
+// Water drains at pores 3 and 5. After complete drainage water re-enters at P_i = min(P_e, P_body):
+// refilling pore 1 cuts pore 4 off from the air reservoir (pore 0) before pore 4's own threshold is
+// reached: trapped air.
 TEST(PnmInvasion, ImbibitionTrapsAir) {
-    auto net = graph(6, {{0, 1}, {1, 2}, {2, 3}, {1, 4}, {4, 5}}, {2, 3, 4, 5, 6}, {0}, {3});
+    auto net = graph(6, {{0, 1}, {1, 2}, {2, 3}, {1, 4}, {4, 5}}, {2, 3, 4, 5, 6}, {0}, {3, 5});
     net.pore_imbibition_pressure = {inf, 1.0, 1.5, inf, 0.5, 0.4};
     Invasion inv(net);
     inv.drain_to(inf);
-    EXPECT_EQ(inv.pore_state()[5], S::air);
+    EXPECT_EQ(inv.pore_state()[4], S::air);
+    EXPECT_EQ(inv.pore_state()[5], S::water);
     std::vector<InvasionEvent> wet;
     inv.imbibe_to(0.0, &wet);
     ASSERT_EQ(wet.size(), 2u);
@@ -135,13 +137,15 @@ TEST(PnmInvasion, ImbibitionTrapsAir) {
     EXPECT_EQ(wet[1].pore, 1);
     EXPECT_DOUBLE_EQ(wet[1].suction, 1.0);
     EXPECT_EQ(inv.pore_state()[4], S::trapped_air);
-    EXPECT_EQ(inv.pore_state()[5], S::trapped_air);
     EXPECT_EQ(inv.pore_state()[0], S::air); // the reservoir pore stays air
-    EXPECT_DOUBLE_EQ(saturation(inv), 3.0 / 6.0);
-    // Drying again: air reaches the trapped bubble through throat 3 (P_e 5) and joins it.
-    inv.drain_to(5.0);
-    EXPECT_EQ(inv.pore_state()[4], S::air);
+    EXPECT_DOUBLE_EQ(saturation(inv), 4.0 / 6.0);
+    // Drying again: once air re-enters pore 1 it reaches the bubble in pore 4, which joins it.
+    inv.drain_to(1.9);
+    EXPECT_EQ(inv.pore_state()[4], S::trapped_air);
+    inv.drain_to(2.0);
     EXPECT_EQ(inv.pore_state()[1], S::air);
+    EXPECT_EQ(inv.pore_state()[4], S::air);
+    EXPECT_EQ(inv.pore_state()[5], S::water);
 }
 
 // Water trapped in a dead end during drainage joins the water again when imbibition reaches it.
@@ -316,39 +320,86 @@ TEST(PnmInvasionNetwork, WettingNeverLowersSaturation) {
     EXPECT_LT(sr(inv), 1.0); // air is trapped
 }
 
-// Scanning curves start on a main curve and stay inside the main loop (drying curve above,
-// wetting curve below).
+// Main curves on a suction ladder: the drying curve from saturation, then the wetting curve from
+// complete drainage back down the ladder.
+struct MainLoop {
+    std::vector<double> ladder, dry, wet;
+};
+
+MainLoop main_loop(bool trapping) {
+    const auto& f = fixture();
+    Invasion probe(f.graph, trapping);
+    probe.drain_to(inf);
+    MainLoop m;
+    m.ladder = suction_ladder(1e3, probe.suction(), 30);
+    const std::size_t n = m.ladder.size();
+    m.dry.resize(n);
+    m.wet.resize(n);
+    Invasion inv(f.graph, trapping);
+    for (std::size_t k = 0; k < n; ++k) {
+        inv.drain_to(m.ladder[k]);
+        m.dry[k] = sr(inv);
+    }
+    for (std::size_t k = n; k-- > 0;) {
+        inv.imbibe_to(m.ladder[k]);
+        m.wet[k] = sr(inv);
+    }
+    return m;
+}
+
+// Without trapping the state after a path is monotone in the starting state (more air to start
+// with, more air after drying or wetting) and a refilled pore cannot drain again at the suction
+// that refilled it (P_imb <= P_e of its throats), so every scanning curve lies inside the main
+// loop: wetting scans from reversals on the drying curve and drying scans from reversals on the
+// wetting curve.
 TEST(PnmInvasionNetwork, ScanningCurvesStayInsideTheMainLoop) {
     const auto& f = fixture();
-    Invasion probe(f.graph);
-    probe.drain_to(inf);
-    const double s_max = probe.suction();
-    const auto ladder = suction_ladder(1e3, s_max, 30);
-    // Main drying and wetting curves on the ladder.
-    std::vector<double> dry, wet(ladder.size());
-    Invasion main(f.graph);
-    for (double s : ladder) {
-        main.drain_to(s);
-        dry.push_back(sr(main));
-    }
-    for (std::size_t k = ladder.size(); k-- > 0;) {
-        main.imbibe_to(ladder[k]);
-        wet[k] = sr(main);
-    }
-    for (std::size_t k = 0; k < ladder.size(); ++k) EXPECT_LE(wet[k], dry[k] + 1e-12);
-    // Wetting scans from reversal points on the drying curve, and drying re-scans from them.
-    for (std::size_t rev : {ladder.size() / 3, ladder.size() / 2, 2 * ladder.size() / 3}) {
-        Invasion scan(f.graph);
-        for (std::size_t k = 0; k <= rev; ++k) scan.drain_to(ladder[k]);
+    const MainLoop m = main_loop(false);
+    const std::size_t n = m.ladder.size();
+    for (std::size_t k = 0; k < n; ++k) EXPECT_LE(m.wet[k], m.dry[k]) << k;
+    for (std::size_t rev : {n / 4, n / 2, 3 * n / 4}) {
+        Invasion a(f.graph, false);
+        for (std::size_t k = 0; k <= rev; ++k) a.drain_to(m.ladder[k]);
         for (std::size_t k = rev + 1; k-- > 0;) {
-            scan.imbibe_to(ladder[k]);
-            EXPECT_LE(sr(scan), dry[k] + 1e-12) << "wetting scan from " << rev << " at " << k;
-            EXPECT_GE(sr(scan), wet[k] - 1e-12) << "wetting scan from " << rev << " at " << k;
+            a.imbibe_to(m.ladder[k]);
+            EXPECT_LE(sr(a), m.dry[k]) << "wetting scan from " << rev << " at " << k;
+            EXPECT_GE(sr(a), m.wet[k]) << "wetting scan from " << rev << " at " << k;
         }
-        for (std::size_t k = 0; k < ladder.size(); ++k) {
-            scan.drain_to(ladder[k]);
-            EXPECT_LE(sr(scan), dry[k] + 1e-12) << "drying re-scan from " << rev << " at " << k;
-            EXPECT_GE(sr(scan), wet[k] - 1e-12) << "drying re-scan from " << rev << " at " << k;
+        Invasion b(f.graph, false);
+        b.drain_to(inf);
+        for (std::size_t k = n; k-- > rev;) b.imbibe_to(m.ladder[k]);
+        for (std::size_t k = rev; k < n; ++k) {
+            b.drain_to(m.ladder[k]);
+            EXPECT_LE(sr(b), m.dry[k]) << "drying scan from " << rev << " at " << k;
+            EXPECT_GE(sr(b), m.wet[k]) << "drying scan from " << rev << " at " << k;
+        }
+    }
+}
+
+// With trapping, a smaller air cluster is cut off sooner, so the end of a path is no longer
+// monotone in its start; what still holds: the loop is closed the right way round, every scan is
+// monotone, and a wetting scan never rises above the drying curve it reversed from (air that
+// entered at s' <= s cannot be displaced at s).
+TEST(PnmInvasionNetwork, ScanningWithTrappingStaysUnderItsDryingCurve) {
+    const auto& f = fixture();
+    const MainLoop m = main_loop(true);
+    const std::size_t n = m.ladder.size();
+    for (std::size_t k = 0; k < n; ++k) EXPECT_LE(m.wet[k], m.dry[k]) << k;
+    EXPECT_LT(m.wet[0], 1.0); // entrapped air
+    for (std::size_t rev : {n / 4, n / 2, 3 * n / 4}) {
+        Invasion a(f.graph);
+        for (std::size_t k = 0; k <= rev; ++k) a.drain_to(m.ladder[k]);
+        double previous = sr(a);
+        for (std::size_t k = rev + 1; k-- > 0;) {
+            a.imbibe_to(m.ladder[k]);
+            EXPECT_LE(sr(a), m.dry[k]) << "wetting scan from " << rev << " at " << k;
+            EXPECT_GE(sr(a), previous);
+            previous = sr(a);
+        }
+        for (std::size_t k = 0; k < n; ++k) {
+            a.drain_to(m.ladder[k]);
+            EXPECT_LE(sr(a), previous);
+            previous = sr(a);
         }
     }
 }

@@ -82,7 +82,7 @@ TEST(PnmNetwork, PoreAndSolidVolumesFillTheBox) {
     EXPECT_EQ(n.hidden_sphere_count, 0u);
     EXPECT_NEAR(regions, box, 1e-10 * box);
     EXPECT_NEAR(pores - n.stats.clamped_volume + n.solid_volume, box, 1e-10 * box);
-    EXPECT_NEAR(n.porosity(false), pk.porosity, 1e-9);
+    EXPECT_NEAR((pores - n.stats.clamped_volume) / box, pk.porosity, 1e-9);
     EXPECT_EQ(n.stats.dropped_cells, 0u);
 }
 
