@@ -32,20 +32,22 @@ const char* fmt(const char* f, double a, double b, double c, double d, double e)
     return buf;
 }
 
-void run_prepare(const PrepareOptions& o) {
-    ParamSet params = load_case("prepare", o.case_path);
-    if (o.particles > 0) params.set_integer("specimen.particles", o.particles, "--particles");
-    if (o.seed >= 0) params.set_integer("specimen.seed", o.seed, "--seed");
-    const int threads = use_threads(o.threads);
-    const std::filesystem::path dir = o.out;
-    start_run_folder(dir, params, "prepare", threads);
+} // namespace
+
+PreparedSpecimen prepare_in_folder(const ParamSet& params, const std::filesystem::path& dir,
+                                   int threads, bool quiet) {
+    PreparedSpecimen out;
+    const bool o_quiet = quiet;
 
     const lab::SpecimenParams sp = lab::specimen_params(params);
-    dem::System sys;
+    dem::System& sys = out.system;
     dem::apply_dem_parameters(params, sys);
     sys.contact.friction = sp.final_friction;
     io::DemSnapshotSeries series(dir);
-    Progress progress("prepare", o.quiet);
+    Progress progress("prepare", o_quiet);
+    // The preparation curve: one row per chunk of steps.
+    std::string curve = "step,time_s,stage,axial_stress_Pa,radial_stress_Pa,void_ratio,friction,"
+                        "unbalanced_force_ratio,coordination_number\n";
     std::int64_t last_snapshot = -1;
     std::string last_stage;
     auto observer = [&](const std::string& stage, const dem::System& s,
@@ -57,6 +59,12 @@ void run_prepare(const PrepareOptions& o) {
             last_snapshot = s.step_count;
             last_stage = stage;
         }
+        char row[256];
+        std::snprintf(row, sizeof row, "%lld,%.9g,%s,%.9g,%.9g,%.9g,%.6g,%.6g,%.6g\n",
+                      static_cast<long long>(s.step_count), s.time, stage.c_str(), m.axial_stress,
+                      m.radial_stress, m.void_ratio, s.contact.friction, m.unbalanced_force_ratio,
+                      m.coordination);
+        curve += row;
         progress.update(fraction, stage + " " +
                                       fmt("sa=%.1f kPa sr=%.1f kPa e=%.4f mu=%.3f ufr=%.1e",
                                           m.axial_stress / 1e3, m.radial_stress / 1e3,
@@ -69,6 +77,8 @@ void run_prepare(const PrepareOptions& o) {
     series.write(sys, sys.time);
     io::write_packing_csv(dir / "packing.csv", io::packing_of(sys));
     io::save_checkpoint(dir / "specimen.checkpoint", sys);
+    io::ensure_directory(dir / "curves");
+    io::write_text_file(dir / "curves" / "preparation.csv", curve);
 
     const auto& m = rep.final;
     const bool e_ok = sp.target_void_ratio <= 0.0 ||
@@ -123,8 +133,28 @@ void run_prepare(const PrepareOptions& o) {
     progress.finish(fmt("e=%.4f sa=%.1f kPa sr=%.1f kPa ufr=%.1e, %.0f s", m.void_ratio,
                         m.axial_stress / 1e3, m.radial_stress / 1e3, m.unbalanced_force_ratio,
                         rep.seconds));
-    std::printf("%s\n", j.line().c_str());
-    if (!e_ok)
+    out.report = rep;
+    out.void_ratio_on_target = e_ok;
+    return out;
+}
+
+namespace {
+
+void run_prepare(const PrepareOptions& o) {
+    ParamSet params = load_case("prepare", o.case_path);
+    if (o.particles > 0) params.set_integer("specimen.particles", o.particles, "--particles");
+    if (o.seed >= 0) params.set_integer("specimen.seed", o.seed, "--seed");
+    const int threads = use_threads(o.threads);
+    const std::filesystem::path dir = o.out;
+    start_run_folder(dir, params, "prepare", threads);
+    const PreparedSpecimen p = prepare_in_folder(params, dir, threads, o.quiet);
+    const auto& m = p.report.final;
+    const lab::SpecimenParams sp = lab::specimen_params(params);
+    std::printf("{\"particles\":%zu,\"void_ratio\":%.6g,\"axial_stress_Pa\":%.6g,"
+                "\"radial_stress_Pa\":%.6g,\"unbalanced_force_ratio\":%.3g,\"wall_seconds\":%.1f}\n",
+                p.system.particles.size(), m.void_ratio, m.axial_stress, m.radial_stress,
+                m.unbalanced_force_ratio, p.report.seconds);
+    if (!p.void_ratio_on_target)
         throw NumericalError("the void ratio " + std::to_string(m.void_ratio) +
                              " missed the target " + std::to_string(sp.target_void_ratio) +
                              " by more than the tolerance; the specimen was written anyway");

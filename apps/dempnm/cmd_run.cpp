@@ -1,5 +1,155 @@
+// dempnm run [case.toml] --out DIR: the main job. Today: a specimen prepared like the paper's (at a
+// small default size), its pore network and soil-water retention curve, and the plots:
+//   DIR/specimen/  packing.csv, specimen.checkpoint, summary.json, curves/, ParaView series
+//   DIR/swrc/      swrc.csv, summary.json, pores.csv, throats.csv, ParaView series
+//   DIR/plots/     preparation.png, swrc.png
+#include "case_util.hpp"
 #include "commands.hpp"
+#include "dempnm/core/error.hpp"
+#include "dempnm/io/atomic_file.hpp"
+#include "dempnm/io/dem_output.hpp"
+#include "dempnm/lab/swrc.hpp"
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 
 namespace dempnm::app {
-void register_run(CLI::App& app) { app.add_subcommand("run", "Run the main job (placeholder)"); }
+namespace {
+
+// SWRC keys the run sets itself from the prepared specimen.
+bool run_sets(const std::string& key) {
+    return key == "packing.file" || key == "specimen.box" || key == "specimen.cylinder" ||
+           key == "specimen.axis";
+}
+
+struct RunOptions {
+    std::string case_path;
+    std::int64_t particles = 0;
+    int threads = 0;
+    std::string out;
+    bool quiet = false;
+};
+
+/// Run a plotting script with Debian's python3 (which has matplotlib); a missing interpreter or
+/// library is reported, not fatal: the CSV files are the results.
+void plot(const std::string& script, const std::string& args, bool quiet) {
+    const std::filesystem::path py = "/usr/bin/python3";
+    const std::filesystem::path tool = std::filesystem::path(DEMPNM_SOURCE_DIR) / "tools/plot" / script;
+    if (!std::filesystem::exists(py) || !std::filesystem::exists(tool)) {
+        if (!quiet) std::fprintf(stderr, "run: plot %s skipped (no %s)\n", script.c_str(),
+                                 std::filesystem::exists(py) ? tool.c_str() : py.c_str());
+        return;
+    }
+    const std::string cmd = py.string() + " " + tool.string() + " " + args;
+    if (std::system(cmd.c_str()) != 0 && !quiet)
+        std::fprintf(stderr, "run: plot %s failed (is python3-matplotlib installed?)\n",
+                     script.c_str());
+}
+
+void run_main(const RunOptions& o) {
+    ParamSet params = load_case("run", o.case_path);
+    if (o.particles > 0) params.set_integer("specimen.particles", o.particles, "--particles");
+    const int threads = use_threads(o.threads);
+    const std::filesystem::path dir = o.out;
+    start_run_folder(dir, params, "run", threads);
+
+    // 1. The specimen.
+    ParamSet prep(case_schema("prepare"));
+    for (const auto& spec : prep.schema()) {
+        if (!params.is_set(spec.key)) continue;
+        switch (spec.kind) {
+        case ParamKind::text: prep.set_text(spec.key, params.text(spec.key), "run.toml"); break;
+        case ParamKind::boolean: prep.set_flag(spec.key, params.flag(spec.key), "run.toml"); break;
+        case ParamKind::integer:
+            prep.set_integer(spec.key, params.integer(spec.key), "run.toml");
+            break;
+        case ParamKind::number: prep.set_number(spec.key, params.number(spec.key), "run.toml"); break;
+        }
+    }
+    if (!params.is_set("specimen.particles"))
+        prep.set_integer("specimen.particles", params.integer("specimen.particles"), "run");
+    io::ensure_directory(dir / "specimen");
+    const PreparedSpecimen specimen = prepare_in_folder(prep, dir / "specimen", threads, o.quiet);
+    if (!specimen.void_ratio_on_target && !o.quiet)
+        std::fprintf(stderr, "run: warning: the specimen missed its target void ratio (see "
+                             "specimen/summary.json)\n");
+
+    // 2. Its pore network and SWRC, with the platens and the lateral surface as boundaries.
+    ParamSet sw(lab::swrc_schema());
+    for (const auto& spec : sw.schema()) {
+        const std::string key = "swrc." + spec.key;
+        if (run_sets(spec.key) || !params.is_set(key)) continue;
+        switch (spec.kind) {
+        case ParamKind::text: sw.set_text(spec.key, params.text(key), "run.toml"); break;
+        case ParamKind::boolean: sw.set_flag(spec.key, params.flag(key), "run.toml"); break;
+        case ParamKind::integer: sw.set_integer(spec.key, params.integer(key), "run.toml"); break;
+        case ParamKind::number: sw.set_number(spec.key, params.number(key), "run.toml"); break;
+        }
+    }
+    const dem::System& s = specimen.system;
+    char cyl[160];
+    if (!s.cylinders.empty()) {
+        std::snprintf(cyl, sizeof cyl, "%.17g,%.17g,%.17g,%.17g,%.17g", s.cylinders[0].cx,
+                      s.cylinders[0].cy, s.cylinders[0].radius, s.planes[0].point.z(),
+                      s.planes[1].point.z());
+        sw.set_text("specimen.cylinder", cyl, "run");
+    } else {
+        std::snprintf(cyl, sizeof cyl, "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g",
+                      s.planes[2].point.x(), s.planes[4].point.y(), s.planes[0].point.z(),
+                      s.planes[3].point.x(), s.planes[5].point.y(), s.planes[1].point.z());
+        sw.set_text("specimen.box", cyl, "run");
+    }
+    sw.set_text("specimen.axis", "z", "run");
+    const std::filesystem::path packing_file = dir / "specimen" / "packing.csv";
+    sw.set_text("packing.file", packing_file.string(), "run");
+    const lab::SwrcSettings settings = lab::swrc_settings(sw);
+    const io::Packing packing = io::packing_of(s);
+    io::ensure_directory(dir / "swrc");
+    const lab::SwrcResult r = lab::run_swrc(packing.centres, packing.radii, settings);
+    lab::write_swrc_results(r, settings, sw, dir / "swrc", packing.centres);
+    if (!o.quiet)
+        std::fprintf(stderr, "run: SWRC air entry %.3g kPa, residual suction %.3g kPa\n",
+                     r.analysis.tangent.air_entry_suction / 1e3,
+                     r.analysis.tangent.residual_suction / 1e3);
+
+    // 3. Plots.
+    io::ensure_directory(dir / "plots");
+    plot("plot_preparation.py",
+         (dir / "specimen/curves/preparation.csv").string() + " " + (dir / "plots/preparation.png").string(),
+         o.quiet);
+    plot("plot_swrc.py", (dir / "swrc/swrc.csv").string() + " -o " + (dir / "plots/swrc.png").string(),
+         o.quiet);
+    if (!o.quiet) std::fprintf(stderr, "run: results in %s\n", dir.c_str());
+}
+
+} // namespace
+
+std::vector<ParamSpec> run_schema() {
+    std::vector<ParamSpec> out = case_schema("prepare");
+    for (auto& spec : out)
+        if (spec.key == "specimen.particles") spec.default_number = 2000; // a demonstration size
+    for (auto spec : lab::swrc_schema()) {
+        if (run_sets(spec.key)) continue;
+        spec.key = "swrc." + spec.key;
+        out.push_back(spec);
+    }
+    return out;
+}
+
+void register_run(CLI::App& app) {
+    auto o = std::make_shared<RunOptions>();
+    auto* cmd = app.add_subcommand(
+        "run", "The main job: prepare a specimen, extract its pore network, compute its SWRC, plot");
+    cmd->add_option("case", o->case_path, "TOML case file (see 'dempnm print-defaults run')")
+        ->check(CLI::ExistingFile);
+    cmd->add_option("--particles", o->particles, "number of spheres (default 2000)")
+        ->check(CLI::PositiveNumber);
+    cmd->add_option("--threads", o->threads, "OpenMP threads (0 = all cores)")
+        ->check(CLI::NonNegativeNumber);
+    cmd->add_option("--out", o->out, "run folder")->required();
+    cmd->add_flag("--quiet", o->quiet, "no progress output");
+    cmd->callback([o] { run_main(*o); });
+}
+
 } // namespace dempnm::app

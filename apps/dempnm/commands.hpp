@@ -1,6 +1,8 @@
 #pragma once
 // Each subcommand lives in its own cmd_<name>.cpp and registers itself here, in main.cpp's table.
 #include "dempnm/core/parameters.hpp"
+#include "dempnm/dem/system.hpp"
+#include "dempnm/lab/specimen.hpp"
 
 #include <CLI/CLI.hpp>
 #include <string>
@@ -16,10 +18,23 @@ void register_bench_pnm(CLI::App& bench);
 void register_prepare(CLI::App& app);
 void register_swrc(CLI::App& app);
 
+/// A specimen prepared into a run folder (packing.csv, specimen.checkpoint, summary.json,
+/// curves/preparation.csv, ParaView series).
+struct PreparedSpecimen {
+    dem::System system;
+    lab::PreparationReport report;
+    bool void_ratio_on_target = true;
+};
+/// Prepare the specimen of `params` (the prepare schema) into `dir`, which must exist.
+PreparedSpecimen prepare_in_folder(const ParamSet& params, const std::filesystem::path& dir,
+                                   int threads, bool quiet);
+
 /// The case-file schema of a command that reads TOML ("run", "prepare", "swrc", ...); throws
 /// InputError for an unknown command name.
 std::vector<ParamSpec> case_schema(const std::string& command);
 /// The commands that read case files, for messages.
 std::vector<std::string> case_commands();
+/// The schema of `dempnm run`: the prepare schema and the swrc schema under [swrc.*].
+std::vector<ParamSpec> run_schema();
 
 } // namespace dempnm::app

@@ -10,7 +10,7 @@ namespace dempnm::app {
 std::vector<std::string> case_commands() { return {"run", "prepare", "swrc"}; }
 
 std::vector<ParamSpec> case_schema(const std::string& command) {
-    if (command == "run") return {};
+    if (command == "run") return run_schema();
     if (command == "prepare") return join_schemas({lab::specimen_schema(), dem::dem_schema()});
     if (command == "swrc") return lab::swrc_schema();
     std::string names;

@@ -10,6 +10,10 @@
 namespace dempnm::dem {
 namespace {
 
+// Loops shorter than this run on one thread: a parallel region costs microseconds on an idle
+// machine and far more on a loaded one. The results do not depend on it (no reductions).
+constexpr std::size_t parallel_threshold = 2048;
+
 // Local (Cundall) damping of one component: F − α|F| sign(v)  (model-brief §4.3; sign(0) = 0).
 inline double damped(double f, double v, double alpha) {
     return v > 0.0 ? f - alpha * std::abs(f) : (v < 0.0 ? f + alpha * std::abs(f) : f);
@@ -228,7 +232,7 @@ void System::rebuild_neighbours() {
     pl.moment_arm.assign(np, Vec3::Zero());
     pl.overlap.assign(np, 0.0);
     pl.normal_stiffness.resize(np);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n > parallel_threshold)
     for (std::size_t a = 0; a < n; ++a) {
         Index q = old_begin[a];
         const Index qend = old_begin[a + 1];
@@ -377,7 +381,7 @@ void System::compute_wall_forces() {
     for (auto& w : planes) {
         auto& wc = w.contacts;
         const Vec3 n = -w.normal; // from the particle towards the wall
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (wc.particle.size() > parallel_threshold)
         for (std::size_t c = 0; c < wc.particle.size(); ++c) {
             const std::size_t p = static_cast<std::size_t>(wc.particle[c]);
             const double overlap = rad[p] - (pos[p] - w.point).dot(w.normal);
@@ -399,7 +403,7 @@ void System::compute_wall_forces() {
     }
     for (auto& cy : cylinders) {
         auto& wc = cy.contacts;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (wc.particle.size() > parallel_threshold)
         for (std::size_t c = 0; c < wc.particle.size(); ++c) {
             const std::size_t p = static_cast<std::size_t>(wc.particle[c]);
             const Vec3 radial(pos[p].x() - cy.cx, pos[p].y() - cy.cy, 0.0);
@@ -432,7 +436,7 @@ void System::compute_pair_forces() {
     const std::size_t np = pairs.size();
     const Index* pi = pairs.i.data();
     const Index* pj = pairs.j.data();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (np > parallel_threshold)
     for (std::size_t k = 0; k < np; ++k) {
         const std::size_t a = static_cast<std::size_t>(pi[k]);
         const std::size_t b = static_cast<std::size_t>(pj[k]);
@@ -473,7 +477,7 @@ void System::integrate() {
     const Vec3 g = integrator.gravity;
     const double h = dt;
     double max_d2 = 0.0;
-#pragma omp parallel for schedule(static) reduction(max : max_d2)
+#pragma omp parallel for schedule(static) if (n > parallel_threshold) reduction(max : max_d2)
     for (std::size_t p = 0; p < n; ++p) {
         Vec3 f = ext_force_[p];
         Vec3 arm = Vec3::Zero();

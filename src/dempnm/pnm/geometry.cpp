@@ -317,12 +317,14 @@ double inscribed_radius(const ThroatSection& s) {
 
 namespace {
 
-// r ΔF(r) = r (L_NW + L_NS) − A_NW: the MS-P balance without the 1/r singularity (same root, smooth
-// near r → 0, which the root finder likes).
-double msp_balance_times_r(const ThroatSection& s, double r) {
-    double arc_angle = 0.0;                 // L_NW / r
-    double wet_area = 0.0;                  // S_W, the corner menisci
-    std::array<double, 3> covered{0, 0, 0}; // circles: angle under menisci; lines: wetted length
+// G(r) = r ΔF(r) = r (L_NW + L_NS) − A_NW: the MS-P balance without the 1/r singularity (same root,
+// smooth as r → 0), and its derivative G'(r) (for Newton steps) when `slope` is given.
+double msp_balance_times_r(const ThroatSection& s, double r, double* slope = nullptr) {
+    double arc_angle = 0.0, arc_angle_d = 0.0; // Φ = L_NW / r and dΦ/dr
+    double wet_area = 0.0, wet_area_d = 0.0;   // S_W (corner menisci) and dS_W/dr
+    std::array<double, 3> covered{0, 0, 0};    // circles: angle under menisci; lines: wet length
+    std::array<double, 3> covered_d{0, 0, 0};
+    const auto safe_inv = [](double x) { return x > 1e-300 ? 1.0 / x : 0.0; };
     for (int k = 0; k < 3; ++k) {
         const int i = k, j = (k + 1) % 3;
         const Pair p = corner_pair(s, i, j);
@@ -334,13 +336,25 @@ double msp_balance_times_r(const ThroatSection& s, double r) {
             const double di = ri + r, dj = rj + r;
             const double ci = std::clamp((di * di + e * e - dj * dj) / (2.0 * di * e), -1.0, 1.0);
             const double cj = std::clamp((dj * dj + e * e - di * di) / (2.0 * dj * e), -1.0, 1.0);
+            const double si = std::sqrt(1.0 - ci * ci), sj = std::sqrt(1.0 - cj * cj);
             const double psi_i = std::acos(ci), psi_j = std::acos(cj);
             const double phi = std::max(0.0, pi - psi_i - psi_j);
             arc_angle += phi;
-            wet_area += 0.5 * di * e * std::sqrt(1.0 - ci * ci) - 0.5 * phi * r * r -
-                        0.5 * psi_i * ri * ri - 0.5 * psi_j * rj * rj;
+            wet_area += 0.5 * di * e * si - 0.5 * phi * r * r - 0.5 * psi_i * ri * ri -
+                        0.5 * psi_j * rj * rj;
             covered[i] += psi_i;
             covered[j] += psi_j;
+            if (slope) {
+                const double ci_d = (di - dj) / (di * e) - ci / di;
+                const double cj_d = (dj - di) / (dj * e) - cj / dj;
+                const double psi_i_d = -ci_d * safe_inv(si), psi_j_d = -cj_d * safe_inv(sj);
+                const double phi_d = phi > 0.0 ? -psi_i_d - psi_j_d : 0.0;
+                arc_angle_d += phi_d;
+                wet_area_d += 0.5 * e * (si + di * ci * psi_i_d) - phi * r - 0.5 * phi_d * r * r -
+                              0.5 * psi_i_d * ri * ri - 0.5 * psi_j_d * rj * rj;
+                covered_d[i] += psi_i_d;
+                covered_d[j] += psi_j_d;
+            }
             break;
         }
         case PairKind::circle_line:
@@ -351,34 +365,59 @@ double msp_balance_times_r(const ThroatSection& s, double r) {
             const int l = p.kind == PairKind::circle_line ? j : i;
             const double rc = s.solids[c].radius, h = p.distance;
             const double dc = rc + r;
-            const double psi = clamped_acos((h - r) / dc);
+            const double u = std::clamp((h - r) / dc, -1.0, 1.0);
+            const double su = std::sqrt(1.0 - u * u);
+            const double psi = std::acos(u);
             const double phi = pi - psi;
-            const double shift = std::sqrt(std::max(0.0, dc * dc - (h - r) * (h - r)));
+            const double shift = dc * su;
             arc_angle += phi;
             wet_area += 0.5 * shift * (h + r) - 0.5 * psi * rc * rc - 0.5 * phi * r * r;
             covered[c] += psi;
             covered[l] += shift;
+            if (slope) {
+                const double psi_d = (rc + h) / (dc * dc) * safe_inv(su);
+                const double shift_d = (rc + h) * safe_inv(shift);
+                arc_angle_d -= psi_d;
+                wet_area_d += 0.5 * shift_d * (h + r) + 0.5 * shift - 0.5 * psi_d * rc * rc -
+                              phi * r + 0.5 * psi_d * r * r;
+                covered_d[c] += psi_d;
+                covered_d[l] += shift_d;
+            }
             break;
         }
         case PairKind::lines: {
             // Meniscus in a wall corner of angle β: kite of tangent length r/tan(β/2).
             const double beta = p.distance;
-            const double t = r / std::tan(0.5 * beta);
+            const double cot = 1.0 / std::tan(0.5 * beta);
             const double phi = pi - beta;
             arc_angle += phi;
-            wet_area += r * t - 0.5 * phi * r * r;
-            covered[i] += t;
-            covered[j] += t;
+            wet_area += r * r * cot - 0.5 * phi * r * r;
+            covered[i] += r * cot;
+            covered[j] += r * cot;
+            if (slope) {
+                wet_area_d += 2.0 * r * cot - phi * r;
+                covered_d[i] += cot;
+                covered_d[j] += cot;
+            }
             break;
         }
         }
     }
-    double solid_length = 0.0; // L_NS
+    double solid_length = 0.0, solid_length_d = 0.0; // L_NS
     for (int i = 0; i < 3; ++i) {
         const auto& o = s.solids[i];
-        solid_length += o.is_line ? o.length - covered[i] : o.radius * (o.corner_angle - covered[i]);
+        if (o.is_line) {
+            solid_length += o.length - covered[i];
+            solid_length_d -= covered_d[i];
+        } else {
+            solid_length += o.radius * (o.corner_angle - covered[i]);
+            solid_length_d -= o.radius * covered_d[i];
+        }
     }
     const double nw_area = throat_void_area(s) - wet_area; // A_NW
+    if (slope)
+        *slope = 2.0 * r * arc_angle + r * r * arc_angle_d + solid_length + r * solid_length_d +
+                 wet_area_d;
     return r * (r * arc_angle + solid_length) - nw_area;
 }
 
@@ -403,6 +442,24 @@ double msp_radius(const ThroatSection& s, double r_ins) {
     }
     const double r_max = r_ins;
     if (r_min >= r_max) return r_max;
+    const double tol = 1e-13 * r_ins;
+    // Fast path: Newton steps on G from r = 0.6 r_ins (the root lies near 0.57–0.7 r_ins,
+    // model-brief §1.4). Accepted when they converge inside (r_min, r_max); otherwise the bracketed
+    // solve below decides, with YADE's rules.
+    {
+        double x = 0.6 * r_ins;
+        if (!(x > r_min)) x = 0.5 * (r_min + r_max);
+        for (int it = 0; it < 20; ++it) {
+            double dg = 0.0;
+            const double g = msp_balance_times_r(s, x, &dg);
+            if (g == 0.0) return x;
+            if (!(dg > 0.0)) break;
+            const double next = x - g / dg;
+            if (!(next > r_min && next < r_max)) break;
+            if (std::abs(next - x) < tol) return next;
+            x = next;
+        }
+    }
     double a = r_min, b = r_max;
     double gb = msp_balance_times_r(s, b);
     if (gb < 0.0) return r_max; // YADE: ΔF(r_max) < 0
@@ -411,40 +468,28 @@ double msp_radius(const ThroatSection& s, double r_ins) {
     // YADE's rules when the bracket holds no sign change (on ΔF = G/r).
     if (ga / a > gb / b) return r_max;
     if (ga > 0.0) return r_min;
-    // Secant steps from r = 0.6 r_ins (the root is near 0.57 r_ins for touching spheres, model-brief
-    // §1.4), kept inside the bracket [a, b] (bisection when a step leaves it): G is smooth and
-    // nearly linear there, so few steps reach the tolerance.
-    const double tol = 1e-13 * r_ins;
-    double x0 = std::clamp(0.6 * r_ins, a + 0.01 * (b - a), b - 0.01 * (b - a));
-    double g0 = msp_balance_times_r(s, x0);
-    if (g0 == 0.0) return x0;
-    if (g0 < 0.0) {
-        a = x0;
-        ga = g0;
-    } else {
-        b = x0;
-        gb = g0;
-    }
-    // Second point: the bracket end nearer the root's side.
-    double x1 = g0 < 0.0 ? b : a, g1 = g0 < 0.0 ? gb : ga;
-    for (int it = 0; it < 100; ++it) {
-        double x = x0 - g0 * (x0 - x1) / (g0 - g1);
-        if (!(x > a && x < b)) x = 0.5 * (a + b);
-        const double g = msp_balance_times_r(s, x);
-        if (g == 0.0 || std::abs(x - x0) < tol || b - a < tol) return x;
-        if (g < 0.0) {
-            a = x;
-            ga = g;
+    // Illinois (modified regula falsi) on the smooth G(r) = r ΔF(r): keeps the bracket.
+    int side = 0;
+    double previous = r_max;
+    for (int it = 0; it < 200 && b - a > tol; ++it) {
+        double c = (ga * b - gb * a) / (ga - gb);
+        if (!(c > a && c < b)) c = 0.5 * (a + b);
+        const double gc = msp_balance_times_r(s, c);
+        if (gc == 0.0 || std::abs(c - previous) < tol) return c;
+        previous = c;
+        if (gc > 0.0) {
+            b = c;
+            gb = gc;
+            if (side == 1) ga *= 0.5;
+            side = 1;
         } else {
-            b = x;
-            gb = g;
+            a = c;
+            ga = gc;
+            if (side == -1) gb *= 0.5;
+            side = -1;
         }
-        x1 = x0;
-        g1 = g0;
-        x0 = x;
-        g0 = g;
     }
-    return x0;
+    return std::abs(ga) < std::abs(gb) ? a : b;
 }
 
 double entry_pressure_msp(double surface_tension, double r_msp) {

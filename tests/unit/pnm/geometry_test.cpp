@@ -179,40 +179,41 @@ TEST(PnmGeometry, WallThroatInscribedCircles) {
     EXPECT_TRUE(near_rel(throat_void_area(c), 1.0 - pi / 4, 1e-13));
 }
 
-// A wall is the limit of a huge sphere touching its plane: the MS-P radius of a wall section must
-// be the limit of that of the triangle section with a sphere of radius R → ∞ in place of the wall.
-// The difference falls like 1/R (checked at R = 100 and 1000; beyond, the law of cosines with
-// sides ~R loses the digits).
+// A wall is the limit of a huge sphere touching its plane: the MS-P balance ΔF(r) of a wall section
+// must be the limit of that of the triangle section with spheres of radius R → ∞ in place of the
+// walls. The difference falls like 1/R (checked at R = 100 and 1000 for several r; beyond, the law
+// of cosines with sides ~R loses the digits). The wall sections' roots are roots of their ΔF.
 TEST(PnmGeometry, WallMspIsTheLimitOfAHugeSphere) {
     WallPlane floor;
     floor.normal = Vec3::UnitZ();
     WallPlane side;
     side.normal = Vec3::UnitX();
+    const auto check = [](const ThroatSection& wall, auto make_triangle) {
+        const double r_ins = inscribed_radius(wall);
+        const double r = msp_radius(wall, r_ins);
+        EXPECT_LT(r, r_ins);
+        EXPECT_LT(std::abs(msp_force_balance(wall, r)), 1e-12);
+        for (double f : {0.3, 0.5, 0.7, 0.9}) {
+            std::array<double, 2> diff{};
+            const double df_wall = msp_force_balance(wall, f * r_ins);
+            for (int k = 0; k < 2; ++k) {
+                const auto t = make_triangle(k == 0 ? 100.0 : 1000.0);
+                diff[k] = std::abs(msp_force_balance(t, f * r_ins) - df_wall);
+            }
+            EXPECT_LT(diff[1], 1e-2 * (1.0 + std::abs(df_wall))) << f;
+            EXPECT_LT(diff[1], 0.2 * diff[0]) << f; // ~1/R: the limit is the wall formula
+        }
+    };
     for (double gap : {0.0, 0.1, 0.3}) {
         const Vec3 a(0, 0, 1.0 + 0.5 * gap), b(2.0 + gap, 0, 1.2);
-        const auto s = throat_section(a, b, 1.0, 1.0, floor);
-        const double r_wall = msp_radius(s, inscribed_radius(s));
-        EXPECT_LT(r_wall, inscribed_radius(s));
-        std::array<double, 2> diff{};
-        for (int k = 0; k < 2; ++k) {
-            const double big = k == 0 ? 100.0 : 1000.0;
-            const auto t = throat_section(a, b, Vec3(0.5 * (a.x() + b.x()), 0, -big), 1.0, 1.0, big);
-            diff[k] = std::abs(msp_radius(t, inscribed_radius(t)) - r_wall) / r_wall;
-        }
-        EXPECT_LT(diff[1], 1e-4) << gap;
-        EXPECT_LT(diff[1], 0.2 * diff[0]) << gap;
+        check(throat_section(a, b, 1.0, 1.0, floor), [&](double big) {
+            return throat_section(a, b, Vec3(0.5 * (a.x() + b.x()), 0, -big), 1.0, 1.0, big);
+        });
     }
     for (const Vec3& a : {Vec3(1, 0, 1), Vec3(1.3, 0, 1.1)}) {
-        const auto s = throat_section(a, 1.0, side, floor);
-        const double r_wall = msp_radius(s, inscribed_radius(s));
-        std::array<double, 2> diff{};
-        for (int k = 0; k < 2; ++k) {
-            const double big = k == 0 ? 100.0 : 1000.0;
-            const auto t = throat_section(a, Vec3(a.x(), 0, -big), Vec3(-big, 0, a.z()), 1.0, big, big);
-            diff[k] = std::abs(msp_radius(t, inscribed_radius(t)) - r_wall) / r_wall;
-        }
-        EXPECT_LT(diff[1], 2e-3);
-        EXPECT_LT(diff[1], 0.2 * diff[0]);
+        check(throat_section(a, 1.0, side, floor), [&](double big) {
+            return throat_section(a, Vec3(a.x(), 0, -big), Vec3(-big, 0, a.z()), 1.0, big, big);
+        });
     }
 }
 

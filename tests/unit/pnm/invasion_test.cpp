@@ -311,7 +311,7 @@ TEST(PnmInvasionNetwork, WettingNeverLowersSaturation) {
     auto ladder = suction_ladder(1e2, inv.suction(), 40);
     std::reverse(ladder.begin(), ladder.end());
     for (double s : ladder) {
-        inv.imbibe_to(s);
+        inv.imbibe_to(std::min(s, inv.suction()));
         EXPECT_GE(sr(inv), previous) << s;
         previous = sr(inv);
     }
@@ -332,6 +332,7 @@ MainLoop main_loop(bool trapping) {
     probe.drain_to(inf);
     MainLoop m;
     m.ladder = suction_ladder(1e3, probe.suction(), 30);
+    m.ladder.back() = probe.suction();
     const std::size_t n = m.ladder.size();
     m.dry.resize(n);
     m.wet.resize(n);
