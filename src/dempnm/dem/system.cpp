@@ -15,8 +15,10 @@ namespace {
 constexpr std::size_t parallel_threshold = 2048;
 
 // Local (Cundall) damping of one component: F − α|F| sign(v)  (model-brief §4.3; sign(0) = 0).
+// Branchless: the sign of v is rarely predictable.
 inline double damped(double f, double v, double alpha) {
-    return v > 0.0 ? f - alpha * std::abs(f) : (v < 0.0 ? f + alpha * std::abs(f) : f);
+    const double sign = static_cast<double>((v > 0.0) - (v < 0.0));
+    return f - alpha * std::abs(f) * sign;
 }
 
 struct Grid {
@@ -454,7 +456,7 @@ void System::compute_pair_forces() {
             continue;
         }
         const double dist = std::sqrt(d2);
-        const Vec3 n = d / dist;
+        const Vec3 n = d * (1.0 / dist);
         const double kn = pairs.normal_stiffness[k];
         const Vec3 vrel = (vel[b] - vel[a]) - (rad[a] * omg[a] + rad[b] * omg[b]).cross(n);
         const ContactForce f =

@@ -303,6 +303,9 @@ void Invasion::step(double s, bool drainage, std::vector<InvasionEvent>* events)
     if (forward) label_components(drainage);
 
     std::priority_queue<Candidate, std::vector<Candidate>, Later> heap;
+    // Best key queued so far per pore: a candidate no better than it is not queued (fewer heap
+    // operations; the order of events is unchanged since only the best entry of a pore can win).
+    best_key_.assign(np, std::numeric_limits<double>::infinity());
     std::vector<Index> pending;
     // Queue the candidates next to newly invading pores; a trapped cluster of the invading phase
     // that they touch joins it at once.
@@ -329,7 +332,11 @@ void Invasion::step(double s, bool drainage, std::vector<InvasionEvent>* events)
                 if (!open_[t]) continue;
                 if (state_[k] == def && !outlet[k]) {
                     const double th = threshold(t, k, drainage);
-                    heap.push({drainage ? th : -th, k, t});
+                    const double key = drainage ? th : -th;
+                    if (key < best_key_[k]) {
+                        best_key_[k] = key;
+                        heap.push({key, k, t});
+                    }
                 } else if (state_[k] == inv_trap) {
                     join_cluster(k);
                 }

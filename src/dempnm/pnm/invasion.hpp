@@ -128,6 +128,7 @@ class Invasion {
     std::vector<std::uint8_t> invaded_;
     std::vector<double> drained_at_, refilled_at_;
     std::vector<Index> entry_throat_;
+    std::vector<double> best_key_; // per pore, within a step
     // Forward trapping: component of each defending pore, outlets per component.
     std::vector<Index> component_;
     std::vector<Index> component_outlets_;
