@@ -28,11 +28,14 @@ struct BenchPnmOptions {
 
 void run_bench_pnm(const BenchPnmOptions& o) {
     const int threads = use_threads(o.threads);
-    if (o.repeat < 1) throw InputError("--repeat " + std::to_string(o.repeat) + ", expected >= 1");
+    if (o.repeat < 1)
+        throw InputError("--repeat " + std::to_string(o.repeat) + ", expected >= 1");
     ParamSet params(lab::swrc_schema());
     params.set_text("specimen.axis", o.axis, "--axis");
-    if (!o.box.empty()) params.set_text("specimen.box", o.box, "--box");
-    if (!o.cylinder.empty()) params.set_text("specimen.cylinder", o.cylinder, "--cylinder");
+    if (!o.box.empty())
+        params.set_text("specimen.box", o.box, "--box");
+    if (!o.cylinder.empty())
+        params.set_text("specimen.cylinder", o.cylinder, "--cylinder");
     lab::SwrcSettings settings = lab::swrc_settings(params);
 
     io::Packing packing;
@@ -40,8 +43,9 @@ void run_bench_pnm(const BenchPnmOptions& o) {
     if (!o.packing.empty()) {
         packing = io::read_packing_csv(o.packing);
     } else {
-        if (o.generate < 4) throw InputError("--generate " + std::to_string(o.generate) +
-                                             ", expected at least 4 spheres");
+        if (o.generate < 4)
+            throw InputError("--generate " + std::to_string(o.generate) +
+                             ", expected at least 4 spheres");
         lab::TestPackingOptions g;
         g.count = static_cast<std::size_t>(o.generate);
         g.seed = static_cast<std::uint64_t>(o.seed);
@@ -62,11 +66,12 @@ void run_bench_pnm(const BenchPnmOptions& o) {
         }
         source = "generated";
     }
-    if (!o.write_packing.empty()) io::write_packing_csv(o.write_packing, packing);
+    if (!o.write_packing.empty())
+        io::write_packing_csv(o.write_packing, packing);
     const pnm::Specimen specimen =
-        settings.specimen_given ? settings.specimen
-                                : pnm::bounding_box(packing.centres, packing.radii,
-                                                    settings.specimen.axis);
+        settings.specimen_given
+            ? settings.specimen
+            : pnm::bounding_box(packing.centres, packing.radii, settings.specimen.axis);
 
     constexpr double inf = std::numeric_limits<double>::infinity();
     double best_network = inf, best_tri = inf, best_geo = inf, best_drain = inf;
@@ -90,7 +95,8 @@ void run_bench_pnm(const BenchPnmOptions& o) {
         double counted_volume = 0.0, total_volume = 0.0;
         for (std::size_t p = 0; p < net.pore_count(); ++p) {
             total_volume += net.pore_volume[p];
-            if (counted[p]) counted_volume += net.pore_volume[p];
+            if (counted[p])
+                counted_volume += net.pore_volume[p];
         }
         double water = counted_volume, water_all = total_volume;
         std::size_t air = 0;
@@ -141,7 +147,8 @@ void register_bench_pnm(CLI::App& bench) {
     cmd->add_option("--box", o->box, "Box walls xmin,ymin,zmin,xmax,ymax,zmax [m]");
     cmd->add_option("--cylinder", o->cylinder, "Cylinder cx,cy,radius,min,max [m]");
     cmd->add_option("--axis", o->axis, "Vertical axis x|y|z")->capture_default_str();
-    cmd->add_option("--repeat", o->repeat, "Runs; the best time is reported")->capture_default_str();
+    cmd->add_option("--repeat", o->repeat, "Runs; the best time is reported")
+        ->capture_default_str();
     cmd->add_option("--threads", o->threads, "Threads (0: all cores)");
     cmd->add_option("--write-packing", o->write_packing, "Also write the packing used (CSV)");
     cmd->callback([o] { run_bench_pnm(*o); });

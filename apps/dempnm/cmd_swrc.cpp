@@ -34,20 +34,25 @@ void run_swrc_command(const SwrcOptions& o) {
     if (!case_path.empty() && params.is_set("packing.file")) {
         const std::filesystem::path p = params.text("packing.file");
         if (p.is_relative())
-            params.set_text("packing.file",
-                            (std::filesystem::path(case_path).parent_path() / p).lexically_normal().string(),
-                            case_path);
+            params.set_text(
+                "packing.file",
+                (std::filesystem::path(case_path).parent_path() / p).lexically_normal().string(),
+                case_path);
     }
     if (!o.packing.empty())
-        params.set_text("packing.file", std::filesystem::absolute(o.packing).lexically_normal().string(),
+        params.set_text("packing.file",
+                        std::filesystem::absolute(o.packing).lexically_normal().string(),
                         "--packing");
-    if (!o.box.empty()) params.set_text("specimen.box", o.box, "--box");
-    if (!o.cylinder.empty()) params.set_text("specimen.cylinder", o.cylinder, "--cylinder");
+    if (!o.box.empty())
+        params.set_text("specimen.box", o.box, "--box");
+    if (!o.cylinder.empty())
+        params.set_text("specimen.cylinder", o.cylinder, "--cylinder");
     if (!o.box.empty() && params.is_set("specimen.cylinder") && o.cylinder.empty())
         params.set_text("specimen.cylinder", "", "--box");
     if (!o.cylinder.empty() && params.is_set("specimen.box") && o.box.empty())
         params.set_text("specimen.box", "", "--cylinder");
-    if (!o.axis.empty()) params.set_text("specimen.axis", o.axis, "--axis");
+    if (!o.axis.empty())
+        params.set_text("specimen.axis", o.axis, "--axis");
     if (o.events && !o.suctions.empty())
         throw InputError("swrc: --events and --suctions exclude each other");
     if (o.events) {
@@ -58,19 +63,24 @@ void run_swrc_command(const SwrcOptions& o) {
         params.set_text("path.mode", "steps", "--suctions");
         params.set_text("path.suctions", o.suctions, "--suctions");
     }
-    if (o.imbibition) params.set_flag("path.imbibition", true, "--imbibition");
+    if (o.imbibition)
+        params.set_flag("path.imbibition", true, "--imbibition");
     if (!o.entry_pressure.empty())
         params.set_text("network.entry_pressure", o.entry_pressure, "--entry-pressure");
     if (!std::isnan(o.surface_tension))
         params.set_number("fluid.surface_tension", o.surface_tension, "--surface-tension");
     if (!std::isnan(o.contact_angle))
         params.set_number("fluid.contact_angle_deg", o.contact_angle, "--contact-angle");
-    if (!o.air.empty()) params.set_text("reservoir.air", o.air, "--air");
-    if (!o.water.empty()) params.set_text("reservoir.water", o.water, "--water");
-    if (o.no_trapping) params.set_flag("invasion.trapping", false, "--no-trapping");
+    if (!o.air.empty())
+        params.set_text("reservoir.air", o.air, "--air");
+    if (!o.water.empty())
+        params.set_text("reservoir.water", o.water, "--water");
+    if (o.no_trapping)
+        params.set_flag("invasion.trapping", false, "--no-trapping");
     if (o.include_boundary)
         params.set_flag("saturation.include_boundary_pores", true, "--include-boundary-pores");
-    if (o.vtk_steps >= 0) params.set_integer("output.vtk_steps", o.vtk_steps, "--vtk-steps");
+    if (o.vtk_steps >= 0)
+        params.set_integer("output.vtk_steps", o.vtk_steps, "--vtk-steps");
     if (params.text("packing.file").empty())
         throw InputError("swrc: no packing; give --packing FILE.csv or packing.file in the case");
 

@@ -97,8 +97,10 @@ TEST(PnmSwrc, CurveScalesWithSizeAndSurfaceTension) {
     const double k = 2.0;
     std::vector<Vec3> c = packing().centres;
     std::vector<double> rad = packing().radii;
-    for (auto& x : c) x *= k;
-    for (auto& x : rad) x *= k;
+    for (auto& x : c)
+        x *= k;
+    for (auto& x : rad)
+        x *= k;
     SwrcSettings s = settings();
     s.imbibition = true;
     s.specimen.box_min *= k;
@@ -125,7 +127,8 @@ TEST(PnmSwrc, InscribedCircleEntryIsHarderThanMsp) {
     const auto& msp = events_run();
     std::size_t above_half = 0;
     for (std::size_t t = 0; t < msp.network.throat_count(); ++t)
-        above_half += msp.network.throat_msp_radius[t] > 0.5 * msp.network.throat_inscribed_radius[t];
+        above_half +=
+            msp.network.throat_msp_radius[t] > 0.5 * msp.network.throat_inscribed_radius[t];
     EXPECT_EQ(above_half, msp.network.throat_count());
     SwrcSettings s = settings();
     s.network.entry_pressure = pnm::EntryPressureMethod::inscribed;
@@ -140,8 +143,10 @@ TEST(PnmSwrc, StepsLandOnTheEventStaircase) {
     SwrcSettings s = settings();
     s.events = false;
     std::size_t n_dry = 0;
-    while (n_dry < ev.curve.size() && ev.curve[n_dry].drying) ++n_dry;
-    for (std::size_t i = 1; i < n_dry; i += n_dry / 25) s.suctions.push_back(ev.curve[i].suction);
+    while (n_dry < ev.curve.size() && ev.curve[n_dry].drying)
+        ++n_dry;
+    for (std::size_t i = 1; i < n_dry; i += n_dry / 25)
+        s.suctions.push_back(ev.curve[i].suction);
     const auto st = run_swrc(packing().centres, packing().radii, s);
     std::size_t checked = 0;
     for (std::size_t i = 1; i < st.curve.size(); ++i) {

@@ -45,13 +45,13 @@ inline ContactForce linear_contact_force(double kn, double ks, double mu, const 
                                          const Vec3& shear_old) {
     const double fn = kn * overlap;
     // Rotate the spring into the new tangent plane, keeping its magnitude. Between two steps the
-    // normal turns by a tiny angle θ and the projection shortens the spring by θ²/2; below 1e-12
-    // relative the rescaling is skipped (it would change the spring by less than its rounding
-    // over a million steps), which saves a division and a square root per contact.
+    // normal turns by a tiny angle θ and the projection shortens the spring by θ²/2; when that is
+    // within rounding (1e-15 relative) the rescaling is skipped, which saves a division and a
+    // square root for the many contacts that do not turn.
     Vec3 fs = shear_old - shear_old.dot(n) * n;
     const double old2 = shear_old.squaredNorm();
     const double new2 = fs.squaredNorm();
-    if (new2 > 0.0 && old2 - new2 > 1e-12 * old2) fs *= std::sqrt(old2 / new2);
+    if (new2 > 0.0 && old2 - new2 > 1e-15 * old2) fs *= std::sqrt(old2 / new2);
     const Vec3 vt = relative_velocity - relative_velocity.dot(n) * n;
     fs += (ks * dt) * vt;
     const double cap = mu * fn;

@@ -15,7 +15,8 @@ constexpr double inf = std::numeric_limits<double>::infinity();
 
 std::string trim(const std::string& s) {
     const auto b = s.find_first_not_of(" \t");
-    if (b == std::string::npos) return {};
+    if (b == std::string::npos)
+        return {};
     return s.substr(b, s.find_last_not_of(" \t") - b + 1);
 }
 
@@ -34,7 +35,9 @@ std::vector<std::string> split(const std::string& text, const std::string& separ
     return out;
 }
 
-int parse_axis(const std::string& a) { return a == "x" ? 0 : a == "y" ? 1 : 2; }
+int parse_axis(const std::string& a) {
+    return a == "x" ? 0 : a == "y" ? 1 : 2;
+}
 
 } // namespace
 
@@ -67,8 +70,9 @@ std::vector<ParamSpec> swrc_schema() {
                    "faces through which water drains: top, bottom, sides, x_min..z_max, none"),
         bool_param("invasion.trapping", true,
                    "water (air) cut off from its reservoir is trapped and stays"),
-        number_param("invasion.pore_body_factor", "-", 1.0, 0.1, 10.0,
-                     "f in the pore-body threshold f γ cosθ / R_b (1: YADE, 2: spherical meniscus)"),
+        number_param(
+            "invasion.pore_body_factor", "-", 1.0, 0.1, 10.0,
+            "f in the pore-body threshold f γ cosθ / R_b (1: YADE, 2: spherical meniscus)"),
         bool_param("invasion.drainage_pore_body_check", false,
                    "drainage also needs s >= f γ cosθ / R_b of the pore entered (YADE)"),
         bool_param("saturation.include_boundary_pores", false,
@@ -87,13 +91,16 @@ std::vector<ParamSpec> swrc_schema() {
 
 std::vector<double> parse_number_list(const std::string& text, const std::string& key) {
     std::vector<double> out;
-    if (trim(text).empty()) return out;
+    if (trim(text).empty())
+        return out;
     for (const auto& tok : split(text, ", ")) {
-        if (tok.empty()) continue;
+        if (tok.empty())
+            continue;
         double v = 0.0;
         const char* b = tok.data();
         const char* e = tok.data() + tok.size();
-        if (*b == '+') ++b;
+        if (*b == '+')
+            ++b;
         const auto [ptr, ec] = std::from_chars(b, e, v);
         if (ec != std::errc() || ptr != e || !std::isfinite(v))
             throw InputError(key + ": '" + tok + "' in '" + text + "' is not a number");
@@ -169,9 +176,10 @@ SwrcSettings swrc_settings(const ParamSet& p) {
                                    ? pnm::EntryPressureMethod::inscribed
                                    : pnm::EntryPressureMethod::msp;
     if (s.network.entry_pressure == pnm::EntryPressureMethod::msp && s.network.contact_angle != 0.0)
-        throw InputError("fluid.contact_angle_deg = " + std::to_string(p.number("fluid.contact_angle_deg")) +
-                         ": the MS-P entry pressure is implemented for θ = 0 only; set "
-                         "network.entry_pressure = \"inscribed\" for θ > 0");
+        throw InputError(
+            "fluid.contact_angle_deg = " + std::to_string(p.number("fluid.contact_angle_deg")) +
+            ": the MS-P entry pressure is implemented for θ = 0 only; set "
+            "network.entry_pressure = \"inscribed\" for θ > 0");
     s.network.lateral_alpha = p.number("specimen.lateral_alpha");
     s.air_faces = parse_faces(p.text("reservoir.air"), axis, "reservoir.air");
     s.water_faces = parse_faces(p.text("reservoir.water"), axis, "reservoir.water");
@@ -179,8 +187,9 @@ SwrcSettings swrc_settings(const ParamSet& p) {
         throw InputError("reservoir.air = '" + p.text("reservoir.air") +
                          "': the air reservoir needs at least one face");
     if (s.air_faces & s.water_faces)
-        throw InputError("reservoir.air = '" + p.text("reservoir.air") + "' and reservoir.water = '" +
-                         p.text("reservoir.water") + "' share a face");
+        throw InputError("reservoir.air = '" + p.text("reservoir.air") +
+                         "' and reservoir.water = '" + p.text("reservoir.water") +
+                         "' share a face");
     s.trapping = p.flag("invasion.trapping");
     if (s.trapping && s.water_faces == 0)
         throw InputError("reservoir.water = 'none' with invasion.trapping = true: all the water "
@@ -214,15 +223,18 @@ pnm::InvasionNetwork invasion_network(const pnm::PoreNetwork& net, const SwrcSet
     in.water_reservoir.assign(np, 0);
     in.pore_imbibition_pressure.assign(np, inf);
     counted.assign(np, 1);
-    const double body = s.pore_body_factor * s.network.surface_tension * std::cos(s.network.contact_angle);
+    const double body =
+        s.pore_body_factor * s.network.surface_tension * std::cos(s.network.contact_angle);
     for (std::size_t p = 0; p < np; ++p) {
         in.air_reservoir[p] = (net.pore_boundary[p] & s.air_faces) ? 1 : 0;
         in.water_reservoir[p] = (net.pore_boundary[p] & s.water_faces) ? 1 : 0;
         const double rb = net.pore_inscribed_radius[p];
         in.pore_imbibition_pressure[p] = rb > 0.0 ? body / rb : inf;
-        if (!s.include_boundary_pores && net.pore_boundary[p]) counted[p] = 0;
+        if (!s.include_boundary_pores && net.pore_boundary[p])
+            counted[p] = 0;
     }
-    if (s.drainage_pore_body_check) in.pore_drainage_pressure = in.pore_imbibition_pressure;
+    if (s.drainage_pore_body_check)
+        in.pore_drainage_pressure = in.pore_imbibition_pressure;
     // Water cannot re-enter a pore body at a suction where air could enter it again through one of
     // its throats: P_imb ≤ min P_e over the pore's throats (else flat pores would flip-flop).
     for (std::size_t t = 0; t < net.throat_count(); ++t)
@@ -245,9 +257,11 @@ void append_event_points(std::span<const pnm::InvasionEvent> events, bool drying
         const auto& e = events[k];
         const double v = volume[e.pore];
         water_all += sign * v;
-        if (counted[e.pore]) water += sign * v;
+        if (counted[e.pore])
+            water += sign * v;
         air_pores = drying ? air_pores + 1 : air_pores - 1;
-        if (k + 1 < events.size() && events[k + 1].suction == e.suction) continue;
+        if (k + 1 < events.size() && events[k + 1].suction == e.suction)
+            continue;
         if (!curve.empty() && curve.back().suction == e.suction && curve.back().drying == drying) {
             // Same suction as the point before (e.g. the reservoir pores at s = 0+): update it.
             curve.back().degree_of_saturation = counted_volume > 0.0 ? water / counted_volume : 1.0;
@@ -270,11 +284,13 @@ SwrcAnalysis analyse_drying(std::span<const SwrcPoint> curve, bool staircase) {
     SwrcAnalysis a;
     std::vector<double> s, sr;
     for (const auto& p : curve) {
-        if (!p.drying || p.cycle != 1) break;
+        if (!p.drying || p.cycle != 1)
+            break;
         s.push_back(p.suction);
         sr.push_back(p.degree_of_saturation);
     }
-    if (s.empty()) return a;
+    if (s.empty())
+        return a;
     a.residual_saturation = sr.back();
     a.max_drying_suction = s.back();
     a.suction_at_sr_095 = suction_at_saturation(s, sr, 0.95, staircase);
@@ -287,9 +303,9 @@ SwrcResult run_swrc(std::span<const Vec3> centres, std::span<const double> radii
                     const SwrcSettings& settings) {
     const Timer total;
     SwrcResult r;
-    const pnm::Specimen specimen =
-        settings.specimen_given ? settings.specimen
-                                : pnm::bounding_box(centres, radii, settings.specimen.axis);
+    const pnm::Specimen specimen = settings.specimen_given
+                                       ? settings.specimen
+                                       : pnm::bounding_box(centres, radii, settings.specimen.axis);
     r.network = pnm::build_pore_network(centres, radii, specimen, settings.network);
     r.timings.triangulation = r.network.stats.triangulation_seconds;
     r.timings.geometry = r.network.stats.geometry_seconds;
@@ -300,7 +316,8 @@ SwrcResult run_swrc(std::span<const Vec3> centres, std::span<const double> radii
     double counted_volume = 0.0, total_volume = 0.0;
     for (std::size_t p = 0; p < volume.size(); ++p) {
         total_volume += volume[p];
-        if (r.counted[p]) counted_volume += volume[p];
+        if (r.counted[p])
+            counted_volume += volume[p];
     }
     pnm::Invasion invasion(r.invasion, settings.trapping);
     const auto point_now = [&](double s, bool drying, int cycle, std::size_t step) {
@@ -312,9 +329,8 @@ SwrcResult run_swrc(std::span<const Vec3> centres, std::span<const double> radii
         pt.step = step;
         pt.degree_of_saturation = pnm::degree_of_saturation(st, volume, r.counted);
         pt.degree_of_saturation_all = pnm::degree_of_saturation(st, volume, {});
-        pt.air_pores = static_cast<std::size_t>(std::count_if(st.begin(), st.end(), [](auto x) {
-            return !pnm::holds_water(x);
-        }));
+        pt.air_pores = static_cast<std::size_t>(
+            std::count_if(st.begin(), st.end(), [](auto x) { return !pnm::holds_water(x); }));
         return pt;
     };
     r.curve.push_back(point_now(0.0, true, 1, 0));
@@ -328,7 +344,6 @@ SwrcResult run_swrc(std::span<const Vec3> centres, std::span<const double> radii
         std::size_t air = r.curve[0].air_pores;
         append_event_points(events, true, volume, r.counted, counted_volume, total_volume, water,
                             water_all, air, r.curve[0], r.curve);
-        const double s_first = events.empty() ? 0.0 : events.front().suction;
         const double s_last = invasion.suction();
         if (settings.imbibition) {
             std::vector<pnm::InvasionEvent> wet;
@@ -338,20 +353,38 @@ SwrcResult run_swrc(std::span<const Vec3> centres, std::span<const double> radii
             append_event_points(wet, false, volume, r.counted, counted_volume, total_volume, water,
                                 water_all, air, start, r.curve);
         }
-        // ParaView samples: log-spaced over each branch's range.
+        // ParaView samples: at S_r levels spread evenly along each branch (the suction of the
+        // first point reaching each level).
         const int n_dry = settings.imbibition ? (settings.vtk_steps + 1) / 2 : settings.vtk_steps;
         const int n_wet = settings.vtk_steps - n_dry;
-        const double lo = std::max(s_first, s_last * 1e-3);
-        for (int k = 0; k < n_dry && s_last > 0.0; ++k) {
-            const double f = n_dry == 1 ? 1.0 : static_cast<double>(k) / (n_dry - 1);
-            snapshot_suctions.push_back(lo > 0.0 ? lo * std::pow(s_last / lo, f) : s_last);
-            snapshot_drying.push_back(true);
-        }
-        for (int k = 1; k <= n_wet; ++k) {
-            const double f = static_cast<double>(k) / n_wet;
-            snapshot_suctions.push_back(k == n_wet ? 0.0 : s_last * std::pow(lo / s_last, f));
-            snapshot_drying.push_back(false);
-        }
+        const auto sample = [&](bool drying, int n) {
+            std::vector<const SwrcPoint*> branch;
+            for (const auto& p : r.curve)
+                if (p.drying == drying && (drying || p.suction < s_last))
+                    branch.push_back(&p);
+            if (branch.empty() || n <= 0)
+                return;
+            const double from = branch.front()->degree_of_saturation;
+            const double to = branch.back()->degree_of_saturation;
+            for (int k = 1; k <= n; ++k) {
+                const double level = from + (to - from) * k / n;
+                const SwrcPoint* hit = branch.back();
+                for (const SwrcPoint* p : branch)
+                    if (drying ? p->degree_of_saturation <= level
+                               : p->degree_of_saturation >= level) {
+                        hit = p;
+                        break;
+                    }
+                if (!snapshot_suctions.empty() && snapshot_drying.back() == drying &&
+                    snapshot_suctions.back() == hit->suction)
+                    continue;
+                snapshot_suctions.push_back(hit->suction);
+                snapshot_drying.push_back(drying);
+            }
+        };
+        sample(true, n_dry);
+        if (settings.imbibition)
+            sample(false, n_wet);
     } else {
         std::vector<double> path = settings.suctions;
         if (settings.imbibition) {
@@ -376,7 +409,8 @@ SwrcResult run_swrc(std::span<const Vec3> centres, std::span<const double> radii
         }
         // ParaView samples: at most vtk_steps of the steps, evenly spread, the last included.
         const std::size_t n = path.size();
-        const std::size_t m = std::min<std::size_t>(n, static_cast<std::size_t>(settings.vtk_steps));
+        const std::size_t m =
+            std::min<std::size_t>(n, static_cast<std::size_t>(settings.vtk_steps));
         for (std::size_t k = 0; k < m; ++k) {
             const std::size_t idx = m == 1 ? n - 1 : (k * (n - 1)) / (m - 1);
             snapshot_suctions.push_back(path[idx]);
@@ -384,7 +418,8 @@ SwrcResult run_swrc(std::span<const Vec3> centres, std::span<const double> radii
         }
     }
     r.final_pores.assign(invasion.pore_state().begin(), invasion.pore_state().end());
-    r.final_throats_invaded.assign(invasion.throat_invaded().begin(), invasion.throat_invaded().end());
+    r.final_throats_invaded.assign(invasion.throat_invaded().begin(),
+                                   invasion.throat_invaded().end());
     r.pore_drainage_suction.assign(invasion.pore_drainage_suction().begin(),
                                    invasion.pore_drainage_suction().end());
     r.pore_entry_throat.assign(invasion.pore_entry_throat().begin(),

@@ -83,14 +83,14 @@ struct SwrcSnapshot {
 struct SwrcAnalysis {
     TangentConstruction tangent;
     VanGenuchtenFit van_genuchten;
-    double suction_at_sr_095 = 0.0;  ///< [Pa], NaN if S_r stays above 0.95
+    double suction_at_sr_095 = 0.0;   ///< [Pa], NaN if S_r stays above 0.95
     double residual_saturation = 0.0; ///< S_r at the end of the first drying branch
     double max_drying_suction = 0.0;  ///< [Pa]
 };
 
 struct SwrcTimings {
-    double triangulation = 0.0, geometry = 0.0, invasion = 0.0, snapshots = 0.0,
-           analysis = 0.0, output = 0.0, total = 0.0;
+    double triangulation = 0.0, geometry = 0.0, invasion = 0.0, snapshots = 0.0, analysis = 0.0,
+           output = 0.0, total = 0.0;
 };
 
 struct SwrcResult {

@@ -28,12 +28,15 @@ Curve positive_points(std::span<const double> s, std::span<const double> sr) {
 
 // Piecewise-linear S_r(log10 s) through the points; constant beyond the ends.
 double interpolate(const Curve& c, double x) {
-    if (x <= c.log_s.front()) return c.sr.front();
-    if (x >= c.log_s.back()) return c.sr.back();
+    if (x <= c.log_s.front())
+        return c.sr.front();
+    if (x >= c.log_s.back())
+        return c.sr.back();
     const auto it = std::upper_bound(c.log_s.begin(), c.log_s.end(), x);
     const std::size_t j = static_cast<std::size_t>(it - c.log_s.begin());
     const double x0 = c.log_s[j - 1], x1 = c.log_s[j];
-    if (x1 <= x0) return c.sr[j];
+    if (x1 <= x0)
+        return c.sr[j];
     return c.sr[j - 1] + (c.sr[j] - c.sr[j - 1]) * (x - x0) / (x1 - x0);
 }
 
@@ -59,7 +62,8 @@ VanGenuchtenFit fit_van_genuchten(std::span<const double> suction,
                                   std::span<const double> saturation) {
     VanGenuchtenFit fit;
     const Curve c = positive_points(suction, saturation);
-    if (c.log_s.size() < 3) return fit;
+    if (c.log_s.size() < 3)
+        return fit;
     std::vector<double> s, sr;
     if (c.log_s.size() > 200) {
         // Staircase: the value reached at each suction (right-continuous steps).
@@ -119,7 +123,8 @@ VanGenuchtenFit fit_van_genuchten(std::span<const double> suction,
             bool improved = false;
             for (int tries = 0; tries < 20 && !improved; ++tries) {
                 Eigen::Matrix3d a = jtj;
-                for (int k = 0; k < 3; ++k) a(k, k) *= 1.0 + lambda;
+                for (int k = 0; k < 3; ++k)
+                    a(k, k) *= 1.0 + lambda;
                 a += 1e-15 * Eigen::Matrix3d::Identity();
                 Eigen::Vector3d q = p - a.ldlt().solve(jtr);
                 clamp_params(q);
@@ -129,12 +134,14 @@ VanGenuchtenFit fit_van_genuchten(std::span<const double> suction,
                     p = q;
                     ss = ss_new;
                     lambda = std::max(1e-12, lambda * 0.3);
-                    if (!improved) break;
+                    if (!improved)
+                        break;
                 } else {
                     lambda *= 10.0;
                 }
             }
-            if (!improved) break;
+            if (!improved)
+                break;
         }
         if (ss < best) {
             best = ss;
@@ -142,10 +149,12 @@ VanGenuchtenFit fit_van_genuchten(std::span<const double> suction,
         }
     }
     double mean = 0.0;
-    for (double v : sr) mean += v;
+    for (double v : sr)
+        mean += v;
     mean /= static_cast<double>(sr.size());
     double ss_tot = 0.0;
-    for (double v : sr) ss_tot += (v - mean) * (v - mean);
+    for (double v : sr)
+        ss_tot += (v - mean) * (v - mean);
     fit.alpha = std::exp(best_p[0]);
     fit.n = 1.0 + std::exp(best_p[1]);
     fit.residual = best_p[2];
@@ -159,7 +168,8 @@ TangentConstruction tangent_construction(std::span<const double> suction,
                                          double residual) {
     TangentConstruction t;
     const Curve c = positive_points(suction, saturation);
-    if (c.log_s.size() < 2 || !(c.log_s.back() > c.log_s.front())) return t;
+    if (c.log_s.size() < 2 || !(c.log_s.back() > c.log_s.front()))
+        return t;
     const double h = 0.05; // half window [decades]
     const int grid = 2000;
     double best_slope = 0.0, best_x = nan;
@@ -171,7 +181,8 @@ TangentConstruction tangent_construction(std::span<const double> suction,
             best_x = x;
         }
     }
-    if (!(best_slope < 0.0)) return t;
+    if (!(best_slope < 0.0))
+        return t;
     // Tangent through the window's mean point: S_r = y* + slope (x − x*).
     const double y = 0.5 * (interpolate(c, best_x + h) + interpolate(c, best_x - h));
     t.slope = best_slope;
@@ -186,8 +197,10 @@ double suction_at_saturation(std::span<const double> suction, std::span<const do
                              double target, bool staircase) {
     const Curve c = positive_points(suction, saturation);
     for (std::size_t i = 0; i < c.sr.size(); ++i) {
-        if (c.sr[i] > target) continue;
-        if (i == 0 || staircase) return std::pow(10.0, c.log_s[i]);
+        if (c.sr[i] > target)
+            continue;
+        if (i == 0 || staircase)
+            return std::pow(10.0, c.log_s[i]);
         const double y0 = c.sr[i - 1], y1 = c.sr[i];
         const double f = y0 > y1 ? (y0 - target) / (y0 - y1) : 1.0;
         return std::pow(10.0, c.log_s[i - 1] + f * (c.log_s[i] - c.log_s[i - 1]));

@@ -18,8 +18,10 @@ constexpr double nan = std::numeric_limits<double>::quiet_NaN();
 
 // Numbers for CSV: 10 significant digits; ∞ as "inf", NaN as an empty cell.
 std::string num(double v) {
-    if (std::isnan(v)) return "";
-    if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+    if (std::isnan(v))
+        return "";
+    if (std::isinf(v))
+        return v > 0 ? "inf" : "-inf";
     char buf[32];
     std::snprintf(buf, sizeof buf, "%.10g", v);
     return buf;
@@ -33,7 +35,8 @@ std::string face_list(std::uint8_t bits) {
     std::string out;
     for (int b = 0; b < 7; ++b)
         if (bits & (1u << b)) {
-            if (!out.empty()) out += '+';
+            if (!out.empty())
+                out += '+';
             out += pnm::face_name(b);
         }
     return out.empty() ? "none" : out;
@@ -60,7 +63,8 @@ void write_pores(const std::filesystem::path& path, const SwrcResult& r) {
          "state,drainage_suction_Pa,entry_throat\n";
     for (std::size_t p = 0; p < n.pore_count(); ++p) {
         o << p;
-        for (Index v : n.pore_vertices[p]) o << ',' << v;
+        for (Index v : n.pore_vertices[p])
+            o << ',' << v;
         const Vec3& c = n.pore_centre[p];
         o << ',' << num(c.x()) << ',' << num(c.y()) << ',' << num(c.z()) << ','
           << num(n.pore_volume[p]) << ',' << num(n.pore_region_volume[p]) << ','
@@ -80,7 +84,8 @@ void write_throats(const std::filesystem::path& path, const SwrcResult& r) {
          "inscribed_radius_m,equivalent_radius_m,msp_radius_m,entry_pressure_Pa,invaded\n";
     for (std::size_t t = 0; t < n.throat_count(); ++t) {
         o << t << ',' << n.throat_pores[t][0] << ',' << n.throat_pores[t][1];
-        for (Index v : n.throat_vertices[t]) o << ',' << v;
+        for (Index v : n.throat_vertices[t])
+            o << ',' << v;
         o << ',' << num(n.throat_area[t]) << ',' << num(n.throat_void_area[t]) << ','
           << num(n.throat_inscribed_radius[t]) << ',' << num(n.throat_equivalent_radius[t]) << ','
           << num(n.throat_msp_radius[t]) << ',' << num(n.throat_entry_pressure[t]) << ','
@@ -128,7 +133,8 @@ io::VtkMesh throat_mesh(const pnm::PoreNetwork& n) {
 
 void write_series(const std::filesystem::path& out, const SwrcResult& r,
                   std::span<const Vec3> centres) {
-    if (r.snapshots.empty()) return;
+    if (r.snapshots.empty())
+        return;
     const auto& n = r.network;
     io::ensure_directory(out / "pores");
     io::ensure_directory(out / "throats");
@@ -147,7 +153,8 @@ void write_series(const std::filesystem::path& out, const SwrcResult& r,
         air_res[p] = r.invasion.air_reservoir[p];
         water_res[p] = r.invasion.water_reservoir[p];
     }
-    for (std::size_t t = 0; t < nt; ++t) entry[t] = finite_or_nan(n.throat_entry_pressure[t]);
+    for (std::size_t t = 0; t < nt; ++t)
+        entry[t] = finite_or_nan(n.throat_entry_pressure[t]);
     for (std::size_t k = 0; k < r.snapshots.size(); ++k) {
         const auto& s = r.snapshots[k];
         std::vector<double> phase(np), saturation(np), trapped(np), drainage(np);
@@ -244,7 +251,8 @@ io::JsonObject summary(const SwrcResult& r, const SwrcSettings& s, const ParamSe
     por.add("network_interior", interior);
     por.add("network_interior_void_ratio", interior / (1.0 - interior));
     double region = 0.0;
-    for (double v : n.pore_region_volume) region += v;
+    for (double v : n.pore_region_volume)
+        region += v;
     por.add("network_volume_m3", region);
     por.add("clamped_volume_m3", n.stats.clamped_volume);
     j.add("porosity", por);
@@ -278,9 +286,10 @@ io::JsonObject summary(const SwrcResult& r, const SwrcSettings& s, const ParamSe
 
     const auto& a = r.analysis;
     io::JsonObject dry;
-    dry.add("points", static_cast<std::int64_t>(std::count_if(
-                          r.curve.begin(), r.curve.end(),
-                          [](const SwrcPoint& p) { return p.drying && p.cycle == 1; })));
+    dry.add("points", static_cast<std::int64_t>(
+                          std::count_if(r.curve.begin(), r.curve.end(), [](const SwrcPoint& p) {
+                              return p.drying && p.cycle == 1;
+                          })));
     dry.add("air_entry_suction_Pa", a.tangent.ok ? a.tangent.air_entry_suction : nan);
     dry.add("suction_at_sr_0.95_Pa", a.suction_at_sr_095);
     dry.add("inflection_suction_Pa", a.tangent.ok ? a.tangent.inflection_suction : nan);
@@ -290,7 +299,8 @@ io::JsonObject summary(const SwrcResult& r, const SwrcSettings& s, const ParamSe
     dry.add("max_suction_Pa", a.max_drying_suction);
     io::JsonObject vg;
     vg.add("alpha_per_Pa", a.van_genuchten.alpha);
-    vg.add("air_entry_1_over_alpha_Pa", a.van_genuchten.alpha > 0 ? 1.0 / a.van_genuchten.alpha : nan);
+    vg.add("air_entry_1_over_alpha_Pa",
+           a.van_genuchten.alpha > 0 ? 1.0 / a.van_genuchten.alpha : nan);
     vg.add("n", a.van_genuchten.n);
     vg.add("m", a.van_genuchten.n > 0 ? 1.0 - 1.0 / a.van_genuchten.n : nan);
     vg.add("residual_saturation", a.van_genuchten.residual);
@@ -300,7 +310,8 @@ io::JsonObject summary(const SwrcResult& r, const SwrcSettings& s, const ParamSe
 
     io::JsonObject fin;
     std::array<std::size_t, 4> by_state{};
-    for (auto st : r.final_pores) ++by_state[static_cast<int>(st)];
+    for (auto st : r.final_pores)
+        ++by_state[static_cast<int>(st)];
     fin.add("suction_Pa", r.curve.empty() ? 0.0 : r.curve.back().suction);
     fin.add("degree_of_saturation", r.curve.empty() ? 1.0 : r.curve.back().degree_of_saturation);
     fin.add("water_pores", by_state[0]);
@@ -311,7 +322,8 @@ io::JsonObject summary(const SwrcResult& r, const SwrcSettings& s, const ParamSe
 
     io::JsonObject vtk;
     std::vector<double> vs;
-    for (const auto& snap : r.snapshots) vs.push_back(snap.suction);
+    for (const auto& snap : r.snapshots)
+        vs.push_back(snap.suction);
     vtk.add("suctions_Pa", vs);
     j.add("paraview", vtk);
 
@@ -337,7 +349,8 @@ void write_swrc_results(const SwrcResult& r, const SwrcSettings& s, const ParamS
     write_pores(out / "pores.csv", r);
     write_throats(out / "throats.csv", r);
     write_series(out, r, centres);
-    io::write_text_file(out / "summary.json", summary(r, s, params, timer.seconds()).pretty() + "\n");
+    io::write_text_file(out / "summary.json",
+                        summary(r, s, params, timer.seconds()).pretty() + "\n");
 }
 
 } // namespace dempnm::lab

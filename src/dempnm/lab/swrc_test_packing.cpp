@@ -22,8 +22,8 @@ struct Grid {
         head.assign(static_cast<std::size_t>(dims[0]) * dims[1] * dims[2], -1);
         next.assign(pos.size(), -1);
         for (std::size_t i = 0; i < pos.size(); ++i) {
-            const int c = (index(pos[i], 2) * dims[1] + index(pos[i], 1)) * dims[0] +
-                          index(pos[i], 0);
+            const int c =
+                (index(pos[i], 2) * dims[1] + index(pos[i], 1)) * dims[0] + index(pos[i], 0);
             next[i] = head[c];
             head[c] = static_cast<int>(i);
         }
@@ -33,7 +33,8 @@ struct Grid {
 } // namespace
 
 TestPacking generate_test_packing(const TestPackingOptions& o) {
-    if (o.count < 4) throw InputError("test packing: at least 4 spheres are needed");
+    if (o.count < 4)
+        throw InputError("test packing: at least 4 spheres are needed");
     if (!(o.d_min > 0.0 && o.d_max >= o.d_min))
         throw InputError("test packing: expected 0 < d_min <= d_max");
     if (!(o.porosity >= 0.3 && o.porosity <= 0.9))
@@ -78,7 +79,8 @@ TestPacking generate_test_packing(const TestPackingOptions& o) {
     Grid grid;
     grid.origin = lo;
     grid.cell = 2.0 * r_max;
-    for (int a = 0; a < 3; ++a) grid.dims[a] = std::max(1, static_cast<int>(side / grid.cell));
+    for (int a = 0; a < 3; ++a)
+        grid.dims[a] = std::max(1, static_cast<int>(side / grid.cell));
     grid.cell = side / std::min({grid.dims[0], grid.dims[1], grid.dims[2]});
     for (int a = 0; a < 3; ++a)
         grid.dims[a] = std::max(1, static_cast<int>(std::ceil(side / grid.cell)));
@@ -92,7 +94,8 @@ TestPacking generate_test_packing(const TestPackingOptions& o) {
             }
             p.z() = std::clamp(p.z(), r, side - r);
         } else {
-            for (int a = 0; a < 3; ++a) p[a] = std::clamp(p[a], r, side - r);
+            for (int a = 0; a < 3; ++a)
+                p[a] = std::clamp(p[a], r, side - r);
         }
     };
     double worst = 0.0;
@@ -112,12 +115,14 @@ TestPacking generate_test_packing(const TestPackingOptions& o) {
                              ++x)
                             for (int j = grid.head[(z * grid.dims[1] + y) * grid.dims[0] + x];
                                  j >= 0; j = grid.next[j]) {
-                                if (static_cast<std::size_t>(j) <= i) continue;
+                                if (static_cast<std::size_t>(j) <= i)
+                                    continue;
                                 const double rj = scale * out.radii[j];
                                 Vec3 d = out.centres[j] - out.centres[i];
                                 const double dist = d.norm();
                                 const double overlap = ri + rj - dist;
-                                if (overlap <= 0.0) continue;
+                                if (overlap <= 0.0)
+                                    continue;
                                 worst = std::max(worst, overlap / std::min(ri, rj));
                                 if (dist > 0.0)
                                     d /= dist;
@@ -132,8 +137,10 @@ TestPacking generate_test_packing(const TestPackingOptions& o) {
                             }
                 keep_inside(out.centres[i], ri);
             }
-            for (std::size_t i = 0; i < n; ++i) keep_inside(out.centres[i], scale * out.radii[i]);
-            if (worst < 1e-4) break;
+            for (std::size_t i = 0; i < n; ++i)
+                keep_inside(out.centres[i], scale * out.radii[i]);
+            if (worst < 1e-4)
+                break;
         }
     }
     out.max_overlap = worst;

@@ -16,8 +16,8 @@ namespace dempnm::lab {
 
 struct TestPackingOptions {
     std::size_t count = 2000;
-    double d_min = 11.7e-6; ///< [m]
-    double d_max = 34.5e-6; ///< [m]
+    double d_min = 11.7e-6;  ///< [m]
+    double d_max = 34.5e-6;  ///< [m]
     double porosity = 0.394; ///< target n = e/(1+e); 0.394 is e = 0.65
     bool cylinder = false;   ///< cube (false) or cylinder with height = diameter, axis z
     std::uint64_t seed = 1;
@@ -28,7 +28,7 @@ struct TestPackingOptions {
 struct TestPacking {
     std::vector<Vec3> centres;
     std::vector<double> radii;
-    pnm::Specimen specimen; ///< the cube or cylinder (walls at the spheres' limits)
+    pnm::Specimen specimen;   ///< the cube or cylinder (walls at the spheres' limits)
     double max_overlap = 0.0; ///< largest remaining overlap / smaller radius
     double porosity = 0.0;    ///< 1 − Σ V_sphere / V_specimen
 };

@@ -10,11 +10,14 @@ namespace {
 
 constexpr double nan = std::numeric_limits<double>::quiet_NaN();
 
-double clamped_acos(double x) { return std::acos(std::clamp(x, -1.0, 1.0)); }
+double clamped_acos(double x) {
+    return std::acos(std::clamp(x, -1.0, 1.0));
+}
 
 double angle_between(const Vec2& a, const Vec2& b) {
     const double na = a.norm(), nb = b.norm();
-    if (na <= 0.0 || nb <= 0.0) return 0.0;
+    if (na <= 0.0 || nb <= 0.0)
+        return 0.0;
     return clamped_acos(a.dot(b) / (na * nb));
 }
 
@@ -26,7 +29,8 @@ Vec3 edge_vector(const std::array<RegionVertex, 4>& cell, int i, int j) {
 
 int first_sphere(const std::array<RegionVertex, 4>& cell) {
     for (int i = 0; i < 4; ++i)
-        if (!cell[i].is_wall) return i;
+        if (!cell[i].is_wall)
+            return i;
     return -1;
 }
 
@@ -34,7 +38,8 @@ int first_sphere(const std::array<RegionVertex, 4>& cell) {
 bool solve3(const Eigen::Matrix3d& m, const Vec3& rhs0, const Vec3& rhs1, Vec3& x0, Vec3& x1) {
     const double det = m.determinant();
     const double scale = m.row(0).norm() * m.row(1).norm() * m.row(2).norm();
-    if (!(std::abs(det) > 1e-12 * scale)) return false;
+    if (!(std::abs(det) > 1e-12 * scale))
+        return false;
     const Eigen::Matrix3d inv = m.inverse();
     x0 = inv * rhs0;
     x1 = inv * rhs1;
@@ -53,7 +58,8 @@ bool cell_linear_system(const std::array<RegionVertex, 4>& cell, int i0, bool ta
     const double r0 = cell[i0].radius;
     int row = 0;
     for (int k = 0; k < 4; ++k) {
-        if (k == i0) continue;
+        if (k == i0)
+            continue;
         if (cell[k].is_wall) {
             const WallPlane& w = cell[k].wall;
             m.row(row) = w.normal.transpose();
@@ -81,9 +87,12 @@ struct Pair {
 Pair corner_pair(const ThroatSection& s, int i, int j) {
     const auto& a = s.solids[i];
     const auto& b = s.solids[j];
-    if (!a.is_line && !b.is_line) return {PairKind::circles, (a.centre - b.centre).norm()};
-    if (!a.is_line) return {PairKind::circle_line, b.normal.dot(a.centre) - b.offset};
-    if (!b.is_line) return {PairKind::line_circle, a.normal.dot(b.centre) - a.offset};
+    if (!a.is_line && !b.is_line)
+        return {PairKind::circles, (a.centre - b.centre).norm()};
+    if (!a.is_line)
+        return {PairKind::circle_line, b.normal.dot(a.centre) - b.offset};
+    if (!b.is_line)
+        return {PairKind::line_circle, a.normal.dot(b.centre) - a.offset};
     return {PairKind::lines, pi - angle_between(a.normal, b.normal)};
 }
 
@@ -99,7 +108,8 @@ double corner_angle(const ThroatSection& s, int i) {
 
 void finish_section(ThroatSection& s) {
     for (int i = 0; i < 3; ++i)
-        if (!s.solids[i].is_line) s.solids[i].corner_angle = corner_angle(s, i);
+        if (!s.solids[i].is_line)
+            s.solids[i].corner_angle = corner_angle(s, i);
 }
 
 } // namespace
@@ -126,8 +136,9 @@ double tetrahedron_pore_volume(const std::array<Vec3, 4>& p, const std::array<do
     for (int i = 0; i < 4; ++i) {
         const Vec3& o = p[i];
         const double sign = (i % 2 == 0) ? 1.0 : -1.0;
-        const double omega = sign * orientation *
-                             solid_angle(p[(i + 1) % 4] - o, p[(i + 2) % 4] - o, p[(i + 3) % 4] - o);
+        const double omega =
+            sign * orientation *
+            solid_angle(p[(i + 1) % 4] - o, p[(i + 2) % 4] - o, p[(i + 3) % 4] - o);
         solid += spherical_sector_volume(omega, r[i]);
     }
     return std::abs(v) - solid;
@@ -135,7 +146,8 @@ double tetrahedron_pore_volume(const std::array<Vec3, 4>& p, const std::array<do
 
 double region_volume(const std::array<RegionVertex, 4>& cell) {
     const int i0 = first_sphere(cell);
-    if (i0 < 0) return 0.0;
+    if (i0 < 0)
+        return 0.0;
     // Orientation factor D = (−1)^i0 det[rows ≠ i0], rows p − p_i0 (spheres) or −n (walls): the
     // leading coefficient of the cell's orientation determinant as the walls' spheres recede.
     Eigen::Matrix3d m;
@@ -145,7 +157,8 @@ double region_volume(const std::array<RegionVertex, 4>& cell) {
     int nw = 0, ns = 1;
     spheres[0] = i0;
     for (int k = 0; k < 4; ++k) {
-        if (k == i0) continue;
+        if (k == i0)
+            continue;
         m.row(row++) = edge_vector(cell, i0, k).transpose();
         if (cell[k].is_wall)
             walls[nw++] = k;
@@ -157,7 +170,8 @@ double region_volume(const std::array<RegionVertex, 4>& cell) {
         return cell[wall].wall.distance(cell[sphere].centre);
     };
     switch (nw) {
-    case 0: return d / 6.0;
+    case 0:
+        return d / 6.0;
     case 1: // truncated prism: projected area × mean height
         return d * (h(spheres[0], walls[0]) + h(spheres[1], walls[0]) + h(spheres[2], walls[0])) /
                6.0;
@@ -179,28 +193,35 @@ double region_solid_angle(const std::array<RegionVertex, 4>& cell, int i) {
 
 double smallest_positive_root(double a, double b, double c) {
     const double scale = std::max({std::abs(a), std::abs(b), std::abs(c)});
-    if (!(scale > 0.0)) return nan;
+    if (!(scale > 0.0))
+        return nan;
     std::array<double, 2> roots{nan, nan};
     if (std::abs(a) <= 1e-14 * scale) {
-        if (b != 0.0) roots[0] = -c / b;
+        if (b != 0.0)
+            roots[0] = -c / b;
     } else {
         const double disc = b * b - 4.0 * a * c;
-        if (disc < 0.0) return nan;
+        if (disc < 0.0)
+            return nan;
         const double q = -0.5 * (b + std::copysign(std::sqrt(disc), b));
         roots[0] = q / a;
-        if (q != 0.0) roots[1] = c / q;
+        if (q != 0.0)
+            roots[1] = c / q;
     }
     double best = nan;
     for (double r : roots)
-        if (r > 0.0 && !(r >= best)) best = r;
+        if (r > 0.0 && !(r >= best))
+            best = r;
     return best;
 }
 
 double pore_body_radius(const std::array<RegionVertex, 4>& cell) {
     const int i0 = first_sphere(cell);
-    if (i0 < 0) return nan;
+    if (i0 < 0)
+        return nan;
     Vec3 u, v;
-    if (!cell_linear_system(cell, i0, true, u, v)) return nan;
+    if (!cell_linear_system(cell, i0, true, u, v))
+        return nan;
     const double r0 = cell[i0].radius;
     return smallest_positive_root(v.squaredNorm() - 1.0, 2.0 * u.dot(v) - 2.0 * r0,
                                   u.squaredNorm() - r0 * r0);
@@ -208,9 +229,11 @@ double pore_body_radius(const std::array<RegionVertex, 4>& cell) {
 
 bool orthocentre(const std::array<RegionVertex, 4>& cell, Vec3& centre, double& ortho_radius2) {
     const int i0 = first_sphere(cell);
-    if (i0 < 0) return false;
+    if (i0 < 0)
+        return false;
     Vec3 u, v;
-    if (!cell_linear_system(cell, i0, false, u, v)) return false;
+    if (!cell_linear_system(cell, i0, false, u, v))
+        return false;
     centre = cell[i0].centre + u;
     ortho_radius2 = u.squaredNorm() - cell[i0].radius * cell[i0].radius;
     return true;
@@ -274,7 +297,8 @@ ThroatSection throat_section(const Vec3& a, double ra, const WallPlane& wall1,
 double throat_void_area(const ThroatSection& s) {
     double solid = 0.0;
     for (const auto& o : s.solids)
-        if (!o.is_line) solid += 0.5 * o.radius * o.radius * o.corner_angle;
+        if (!o.is_line)
+            solid += 0.5 * o.radius * o.radius * o.corner_angle;
     return s.area - solid;
 }
 
@@ -285,15 +309,18 @@ double equivalent_radius(double void_area) {
 double inscribed_radius(const ThroatSection& s) {
     int c0 = -1;
     for (int i = 0; i < 3 && c0 < 0; ++i)
-        if (!s.solids[i].is_line) c0 = i;
-    if (c0 < 0) return nan;
+        if (!s.solids[i].is_line)
+            c0 = i;
+    if (c0 < 0)
+        return nan;
     const Vec2 p0 = s.solids[c0].centre;
     const double r0 = s.solids[c0].radius;
     Eigen::Matrix2d m;
     Vec2 b0, b1;
     int row = 0;
     for (int k = 0; k < 3; ++k) {
-        if (k == c0) continue;
+        if (k == c0)
+            continue;
         const auto& o = s.solids[k];
         if (o.is_line) {
             m.row(row) = o.normal.transpose();
@@ -308,7 +335,8 @@ double inscribed_radius(const ThroatSection& s) {
         ++row;
     }
     const double det = m.determinant();
-    if (!(std::abs(det) > 1e-12 * m.row(0).norm() * m.row(1).norm())) return nan;
+    if (!(std::abs(det) > 1e-12 * m.row(0).norm() * m.row(1).norm()))
+        return nan;
     const Eigen::Matrix2d inv = m.inverse();
     const Vec2 u = inv * b0, v = inv * b1;
     return smallest_positive_root(v.squaredNorm() - 1.0, 2.0 * u.dot(v) - 2.0 * r0,
@@ -423,10 +451,13 @@ double msp_balance_times_r(const ThroatSection& s, double r, double* slope = nul
 
 } // namespace
 
-double msp_force_balance(const ThroatSection& s, double r) { return msp_balance_times_r(s, r) / r; }
+double msp_force_balance(const ThroatSection& s, double r) {
+    return msp_balance_times_r(s, r) / r;
+}
 
 double msp_radius(const ThroatSection& s, double r_ins) {
-    if (!(r_ins > 0.0)) return r_ins;
+    if (!(r_ins > 0.0))
+        return r_ins;
     double r_min = 1e-9 * r_ins;
     for (int k = 0; k < 3; ++k) {
         const int i = k, j = (k + 1) % 3;
@@ -441,51 +472,64 @@ double msp_radius(const ThroatSection& s, double r_ins) {
         r_min = std::max(r_min, half_gap);
     }
     const double r_max = r_ins;
-    if (r_min >= r_max) return r_max;
+    if (r_min >= r_max)
+        return r_max;
     const double tol = 1e-13 * r_ins;
     // Fast path: Newton steps on G from r = 0.6 r_ins (the root lies near 0.57–0.7 r_ins,
     // model-brief §1.4). Accepted when they converge inside (r_min, r_max); otherwise the bracketed
     // solve below decides, with YADE's rules.
     {
         double x = 0.6 * r_ins;
-        if (!(x > r_min)) x = 0.5 * (r_min + r_max);
+        if (!(x > r_min))
+            x = 0.5 * (r_min + r_max);
         for (int it = 0; it < 20; ++it) {
             double dg = 0.0;
             const double g = msp_balance_times_r(s, x, &dg);
-            if (g == 0.0) return x;
-            if (!(dg > 0.0)) break;
+            if (g == 0.0)
+                return x;
+            if (!(dg > 0.0))
+                break;
             const double next = x - g / dg;
-            if (!(next > r_min && next < r_max)) break;
-            if (std::abs(next - x) < tol) return next;
+            if (!(next > r_min && next < r_max))
+                break;
+            if (std::abs(next - x) < tol)
+                return next;
             x = next;
         }
     }
     double a = r_min, b = r_max;
     double gb = msp_balance_times_r(s, b);
-    if (gb < 0.0) return r_max; // YADE: ΔF(r_max) < 0
+    if (gb < 0.0)
+        return r_max; // YADE: ΔF(r_max) < 0
     // G(r) → −A_void as r → 0: no need to evaluate G at a vanishing r_min (touching spheres).
     double ga = r_min > 1e-6 * r_ins ? msp_balance_times_r(s, a) : -throat_void_area(s);
     // YADE's rules when the bracket holds no sign change (on ΔF = G/r).
-    if (ga / a > gb / b) return r_max;
-    if (ga > 0.0) return r_min;
+    if (ga / a > gb / b)
+        return r_max;
+    if (ga > 0.0)
+        return r_min;
     // Illinois (modified regula falsi) on the smooth G(r) = r ΔF(r): keeps the bracket.
     int side = 0;
     double previous = r_max;
     for (int it = 0; it < 200 && b - a > tol; ++it) {
         double c = (ga * b - gb * a) / (ga - gb);
-        if (!(c > a && c < b)) c = 0.5 * (a + b);
+        if (!(c > a && c < b))
+            c = 0.5 * (a + b);
         const double gc = msp_balance_times_r(s, c);
-        if (gc == 0.0 || std::abs(c - previous) < tol) return c;
+        if (gc == 0.0 || std::abs(c - previous) < tol)
+            return c;
         previous = c;
         if (gc > 0.0) {
             b = c;
             gb = gc;
-            if (side == 1) ga *= 0.5;
+            if (side == 1)
+                ga *= 0.5;
             side = 1;
         } else {
             a = c;
             ga = gc;
-            if (side == -1) gb *= 0.5;
+            if (side == -1)
+                gb *= 0.5;
             side = -1;
         }
     }

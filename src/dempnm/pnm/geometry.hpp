@@ -45,8 +45,9 @@ double solid_angle(const Vec3& a, const Vec3& b, const Vec3& c);
 // V_s = Ω r³ / 3: the spherical sector of a sphere of radius r inside a corner of solid angle Ω.
 double spherical_sector_volume(double solid_angle, double radius);
 
-// V_pore = |V_cell| − Σ_i Ω_i r_i³/3 (YADE Network::volumeSolidPore; not clamped): pore volume of the
-// tetrahedron of four spheres, each sphere's part inside it taken as the cone sector at its centre.
+// V_pore = |V_cell| − Σ_i Ω_i r_i³/3 (YADE Network::volumeSolidPore; not clamped): pore volume of
+// the tetrahedron of four spheres, each sphere's part inside it taken as the cone sector at its
+// centre.
 double tetrahedron_pore_volume(const std::array<Vec3, 4>& centres,
                                const std::array<double, 4>& radii);
 
@@ -73,14 +74,14 @@ double region_solid_angle(const std::array<RegionVertex, 4>& cell, int i);
 // ------------------------------------------------------------------------------------------------
 // Tangent spheres and circles (inscribed radii), orthocentres
 
-// Smallest positive root of a x² + b x + c = 0 (stable form q = −(b + sign(b)√D)/2, roots q/a, c/q);
-// NaN if there is none.
+// Smallest positive root of a x² + b x + c = 0 (stable form q = −(b + sign(b)√D)/2, roots q/a,
+// c/q); NaN if there is none.
 double smallest_positive_root(double a, double b, double c);
 
-// Pore-body inscribed radius R_b: the sphere tangent to the cell's four spheres (|x − p_i| = r_i + R)
-// and walls (n·x − d = R); subtracting one sphere's equation makes the rest linear in x, so
-// x = u + vR and the remaining equation is a quadratic in R (3-D analogue of the throat r_ins;
-// replaces YADE's Cayley–Menger stepping, model-brief §1.5). NaN if no positive root exists.
+// Pore-body inscribed radius R_b: the sphere tangent to the cell's four spheres (|x − p_i| = r_i +
+// R) and walls (n·x − d = R); subtracting one sphere's equation makes the rest linear in x, so x =
+// u + vR and the remaining equation is a quadratic in R (3-D analogue of the throat r_ins; replaces
+// YADE's Cayley–Menger stepping, model-brief §1.5). NaN if no positive root exists.
 double pore_body_radius(const std::array<RegionVertex, 4>& cell);
 
 /// Orthocentre of the cell: the point of equal power |x − p|² − r² with respect to its spheres,
@@ -127,13 +128,14 @@ double throat_void_area(const ThroatSection& s);
 // r_eq = √(A_f/π): radius of the disc with the void area (YADE computeEquivalentRadius).
 double equivalent_radius(double void_area);
 
-// r_ins: circle tangent to the section's solids, |x − c_i| = r_i + r and n·x − d = r; differences of
-// the circle equations and the line equations are linear, x = u + v r, and the first circle gives
-// a r² + b r + c = 0, smallest positive root (YADE computeEffectiveRadiusByPosRadius). NaN if none.
+// r_ins: circle tangent to the section's solids, |x − c_i| = r_i + r and n·x − d = r; differences
+// of the circle equations and the line equations are linear, x = u + v r, and the first circle
+// gives a r² + b r + c = 0, smallest positive root (YADE computeEffectiveRadiusByPosRadius). NaN if
+// none.
 double inscribed_radius(const ThroatSection& s);
 
-// ΔF(r) = L_NW + L_NS − A_NW / r: MS-P force balance (θ = 0, P_c = γ/r) of a section whose corners hold
-// pendular menisci of radius r (model-brief §1.4; Lindquist 2006). Zero at the entry radius.
+// ΔF(r) = L_NW + L_NS − A_NW / r: MS-P force balance (θ = 0, P_c = γ/r) of a section whose corners
+// hold pendular menisci of radius r (model-brief §1.4; Lindquist 2006). Zero at the entry radius.
 double msp_force_balance(const ThroatSection& s, double r);
 
 // r_MSP: root of ΔF(r) = 0 in [r_min, r_ins], r_min = max(half gaps between neighbouring solids,
@@ -141,7 +143,8 @@ double msp_force_balance(const ThroatSection& s, double r);
 // ΔF(r_ins), r_min if ΔF(r_min) > 0); solved to 1e-13 r_ins (YADE computeMSPRcByPosRadius).
 double msp_radius(const ThroatSection& s, double r_ins);
 
-// P_e = γ / r_MSP: MS-P entry pressure (one in-plane curvature; YADE nPcThroat, entryMethodCorrection 1).
+// P_e = γ / r_MSP: MS-P entry pressure (one in-plane curvature; YADE nPcThroat,
+// entryMethodCorrection 1).
 double entry_pressure_msp(double surface_tension, double r_msp);
 
 // P_e = 2 γ cos θ / r_ins: Young–Laplace entry pressure of the inscribed circle (Washburn).

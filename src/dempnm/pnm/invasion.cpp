@@ -35,8 +35,10 @@ struct OutletUnionFind {
     void join(Index a, Index b) {
         a = find(a);
         b = find(b);
-        if (a == b) return;
-        if (a > b) std::swap(a, b); // deterministic root
+        if (a == b)
+            return;
+        if (a > b)
+            std::swap(a, b); // deterministic root
         parent[b] = a;
         outlet[a] = outlet[a] | outlet[b];
     }
@@ -46,17 +48,23 @@ struct OutletUnionFind {
 
 const char* to_string(PoreState s) {
     switch (s) {
-    case PoreState::water: return "water";
-    case PoreState::trapped_water: return "trapped_water";
-    case PoreState::air: return "air";
-    case PoreState::trapped_air: return "trapped_air";
+    case PoreState::water:
+        return "water";
+    case PoreState::trapped_water:
+        return "trapped_water";
+    case PoreState::air:
+        return "air";
+    case PoreState::trapped_air:
+        return "trapped_air";
     }
     return "?";
 }
 
 bool Invasion::Later::operator()(const Candidate& a, const Candidate& b) const {
-    if (a.key != b.key) return a.key > b.key;
-    if (a.pore != b.pore) return a.pore > b.pore;
+    if (a.key != b.key)
+        return a.key > b.key;
+    if (a.pore != b.pore)
+        return a.pore > b.pore;
     return a.throat > b.throat;
 }
 
@@ -83,7 +91,8 @@ Invasion::Invasion(InvasionNetwork network, bool trapping, TrappingAlgorithm alg
         throw InputError("invasion: no pore is open to the air reservoir");
     // A pore on both boundaries belongs to the air reservoir.
     for (std::size_t p = 0; p < np; ++p)
-        if (net_.air_reservoir[p]) net_.water_reservoir[p] = 0;
+        if (net_.air_reservoir[p])
+            net_.water_reservoir[p] = 0;
 
     adj_offsets_.assign(np + 1, 0);
     for (const auto& tp : net_.throat_pores) {
@@ -109,12 +118,15 @@ Invasion::Invasion(InvasionNetwork network, bool trapping, TrappingAlgorithm alg
     entry_throat_.assign(np, -1);
     visit_mark_.assign(np, 0);
     visit_search_.assign(np, 0);
-    if (trapping_) label_components(true); // water not reaching the water reservoir is trapped
+    if (trapping_)
+        label_components(true); // water not reaching the water reservoir is trapped
 }
 
 // Both phases are connected through every open throat between two pores holding them (YADE's
 // reservoir flood-fill: adjacency, no throat test).
-bool Invasion::defending_edge(Index t, bool /*drainage*/) const { return open_[t] != 0; }
+bool Invasion::defending_edge(Index t, bool /*drainage*/) const {
+    return open_[t] != 0;
+}
 
 double Invasion::threshold(Index t, Index q, bool drainage) const {
     const double pe = net_.throat_entry_pressure[t];
@@ -142,8 +154,7 @@ void Invasion::drain_to(double s, std::vector<InvasionEvent>* events) {
 void Invasion::imbibe_to(double s, std::vector<InvasionEvent>* events) {
     if (!(s <= suction_) || !(s >= 0.0))
         throw InputError("invasion: imbibition to suction " + std::to_string(s) +
-                         " Pa, expected 0 <= s <= the current " + std::to_string(suction_) +
-                         " Pa");
+                         " Pa, expected 0 <= s <= the current " + std::to_string(suction_) + " Pa");
     step(s, false, events);
 }
 
@@ -157,7 +168,8 @@ void Invasion::label_components(bool drainage) {
     component_outlets_.clear();
     std::vector<Index> members;
     for (std::size_t start = 0; start < net_.pore_count; ++start) {
-        if (state_[start] != def || component_[start] >= 0) continue;
+        if (state_[start] != def || component_[start] >= 0)
+            continue;
         const Index id = static_cast<Index>(component_outlets_.size());
         members.clear();
         members.push_back(static_cast<Index>(start));
@@ -200,7 +212,8 @@ void Invasion::remove_defending(Index v, bool drainage) {
             std::find(starts.begin(), starts.end(), y) == starts.end())
             starts.push_back(y);
     }
-    if (starts.size() <= 1 || comp < 0) return;
+    if (starts.size() <= 1 || comp < 0)
+        return;
     const int m = static_cast<int>(starts.size());
     if (++visit_stamp_ == 0) {
         std::fill(visit_mark_.begin(), visit_mark_.end(), 0);
@@ -211,7 +224,8 @@ void Invasion::remove_defending(Index v, bool drainage) {
     std::vector<int> group(m), running(m, 1);
     std::iota(group.begin(), group.end(), 0);
     const auto find = [&](int i) {
-        while (group[i] != i) i = group[i] = group[group[i]];
+        while (group[i] != i)
+            i = group[i] = group[group[i]];
         return i;
     };
     for (int i = 0; i < m; ++i) {
@@ -222,11 +236,13 @@ void Invasion::remove_defending(Index v, bool drainage) {
     int live = m;
     while (live > 1) {
         for (int i = 0; i < m && live > 1; ++i) {
-            if (head[i] == queue[i].size()) continue;
+            if (head[i] == queue[i].size())
+                continue;
             const Index x = queue[i][head[i]++];
             for (Index e = adj_offsets_[x]; e < adj_offsets_[x + 1]; ++e) {
                 const auto [t, y] = adj_[e];
-                if (!defending_edge(t, drainage) || state_[y] != def) continue;
+                if (!defending_edge(t, drainage) || state_[y] != def)
+                    continue;
                 if (visit_mark_[y] != visit_stamp_) {
                     visit_mark_[y] = visit_stamp_;
                     visit_search_[y] = i;
@@ -240,26 +256,31 @@ void Invasion::remove_defending(Index v, bool drainage) {
                     }
                 }
             }
-            if (head[i] == queue[i].size() && --running[find(i)] == 0) --live;
+            if (head[i] == queue[i].size() && --running[find(i)] == 0)
+                --live;
         }
     }
     // Pieces found completely (exhausted groups); the one group still running is the rest.
     int rest = -1;
     for (int i = 0; i < m; ++i) {
         const int g = find(i);
-        if (g == i && running[g] > 0) rest = g;
+        if (g == i && running[g] > 0)
+            rest = g;
     }
     for (int g = 0; g < m; ++g) {
-        if (find(g) != g || g == rest) continue;
+        if (find(g) != g || g == rest)
+            continue;
         Index outlets = 0;
         for (int i = 0; i < m; ++i)
             if (find(i) == g)
-                for (Index x : queue[i]) outlets += outlet[x] ? 1 : 0;
+                for (Index x : queue[i])
+                    outlets += outlet[x] ? 1 : 0;
         component_outlets_[comp] -= outlets;
         const Index id = static_cast<Index>(component_outlets_.size());
         component_outlets_.push_back(outlets);
         for (int i = 0; i < m; ++i) {
-            if (find(i) != g) continue;
+            if (find(i) != g)
+                continue;
             for (Index x : queue[i]) {
                 if (outlets == 0) {
                     state_[x] = def_trap;
@@ -274,16 +295,19 @@ void Invasion::remove_defending(Index v, bool drainage) {
         // The rest lost the last outlet: trap it all.
         std::vector<Index> stack{starts[rest]};
         for (int i = 0; i < m; ++i)
-            if (find(i) == rest) stack.push_back(starts[i]);
+            if (find(i) == rest)
+                stack.push_back(starts[i]);
         while (!stack.empty()) {
             const Index x = stack.back();
             stack.pop_back();
-            if (state_[x] != def) continue;
+            if (state_[x] != def)
+                continue;
             state_[x] = def_trap;
             component_[x] = -1;
             for (Index e = adj_offsets_[x]; e < adj_offsets_[x + 1]; ++e) {
                 const auto [t, y] = adj_[e];
-                if (defending_edge(t, drainage) && state_[y] == def) stack.push_back(y);
+                if (defending_edge(t, drainage) && state_[y] == def)
+                    stack.push_back(y);
             }
         }
     }
@@ -297,10 +321,11 @@ void Invasion::step(double s, bool drainage, std::vector<InvasionEvent>* events)
     const auto& outlet = drainage ? net_.water_reservoir : net_.air_reservoir;
     const std::size_t np = net_.pore_count;
 
-    const bool forward = trapping_ && (algorithm_ == TrappingAlgorithm::forward ||
-                                       std::find(state_.begin(), state_.end(), inv_trap) !=
-                                           state_.end());
-    if (forward) label_components(drainage);
+    const bool forward =
+        trapping_ && (algorithm_ == TrappingAlgorithm::forward ||
+                      std::find(state_.begin(), state_.end(), inv_trap) != state_.end());
+    if (forward)
+        label_components(drainage);
 
     std::priority_queue<Candidate, std::vector<Candidate>, Later> heap;
     // Best key queued so far per pore: a candidate no better than it is not queued (fewer heap
@@ -314,12 +339,14 @@ void Invasion::step(double s, bool drainage, std::vector<InvasionEvent>* events)
         while (!stack.empty()) {
             const Index x = stack.back();
             stack.pop_back();
-            if (state_[x] != inv_trap) continue;
+            if (state_[x] != inv_trap)
+                continue;
             state_[x] = inv;
             pending.push_back(x);
             for (Index e = adj_offsets_[x]; e < adj_offsets_[x + 1]; ++e) {
                 const auto [t, y] = adj_[e];
-                if (open_[t] && state_[y] == inv_trap) stack.push_back(y);
+                if (open_[t] && state_[y] == inv_trap)
+                    stack.push_back(y);
             }
         }
     };
@@ -329,7 +356,8 @@ void Invasion::step(double s, bool drainage, std::vector<InvasionEvent>* events)
             pending.pop_back();
             for (Index e = adj_offsets_[q]; e < adj_offsets_[q + 1]; ++e) {
                 const auto [t, k] = adj_[e];
-                if (!open_[t]) continue;
+                if (!open_[t])
+                    continue;
                 if (state_[k] == def && !outlet[k]) {
                     const double th = threshold(t, k, drainage);
                     const double key = drainage ? th : -th;
@@ -344,7 +372,8 @@ void Invasion::step(double s, bool drainage, std::vector<InvasionEvent>* events)
         }
     };
     for (std::size_t p = 0; p < np; ++p)
-        if (state_[p] == inv) pending.push_back(static_cast<Index>(p));
+        if (state_[p] == inv)
+            pending.push_back(static_cast<Index>(p));
     std::reverse(pending.begin(), pending.end());
     flush_pending();
     if (drainage && s > 0.0)
@@ -366,14 +395,17 @@ void Invasion::step(double s, bool drainage, std::vector<InvasionEvent>* events)
         } else {
             refilled_at_[q] = running;
         }
-        if (events) events->push_back({q, t, th, running});
+        if (events)
+            events->push_back({q, t, th, running});
     };
     while (!heap.empty()) {
         const Candidate c = heap.top();
         const double th = drainage ? c.key : -c.key;
-        if (drainage ? !(th <= s) : !(th >= s)) break;
+        if (drainage ? !(th <= s) : !(th >= s))
+            break;
         heap.pop();
-        if (state_[c.pore] != def) continue; // stale: entered already, or trapped meanwhile
+        if (state_[c.pore] != def)
+            continue; // stale: entered already, or trapped meanwhile
         state_[c.pore] = inv;
         if (forward) {
             record(c.pore, c.throat, th);
@@ -392,7 +424,8 @@ void Invasion::step(double s, bool drainage, std::vector<InvasionEvent>* events)
             // phase; an entry was possible only if the pore's cluster then had an outlet.
             OutletUnionFind uf(np);
             for (std::size_t p = 0; p < np; ++p)
-                if (state_[p] == def) uf.add(static_cast<Index>(p), outlet[p] != 0);
+                if (state_[p] == def)
+                    uf.add(static_cast<Index>(p), outlet[p] != 0);
             for (std::size_t t = 0; t < net_.throat_pores.size(); ++t) {
                 const auto [a, b] = net_.throat_pores[t];
                 if (defending_edge(static_cast<Index>(t), drainage) && uf.present(a) &&
@@ -408,11 +441,13 @@ void Invasion::step(double s, bool drainage, std::vector<InvasionEvent>* events)
                 uf.add(q, false);
                 for (Index e = adj_offsets_[q]; e < adj_offsets_[q + 1]; ++e) {
                     const auto [t, y] = adj_[e];
-                    if (defending_edge(t, drainage) && uf.present(y)) uf.join(q, y);
+                    if (defending_edge(t, drainage) && uf.present(y))
+                        uf.join(q, y);
                 }
                 valid[k] = uf.outlet[uf.find(q)];
             }
-            for (Index p : cut_off) state_[p] = def_trap;
+            for (Index p : cut_off)
+                state_[p] = def_trap;
         }
         for (std::size_t k = 0; k < sequence.size(); ++k) {
             if (valid[k])
@@ -441,9 +476,11 @@ double degree_of_saturation(std::span<const PoreState> state, std::span<const do
                             std::span<const std::uint8_t> counted) {
     double water = 0.0, total = 0.0;
     for (std::size_t p = 0; p < state.size(); ++p) {
-        if (!counted.empty() && !counted[p]) continue;
+        if (!counted.empty() && !counted[p])
+            continue;
         total += volume[p];
-        if (holds_water(state[p])) water += volume[p];
+        if (holds_water(state[p]))
+            water += volume[p];
     }
     return total > 0.0 ? water / total : 1.0;
 }

@@ -121,9 +121,9 @@ class Invasion {
     bool trapping_;
     TrappingAlgorithm algorithm_;
     double suction_ = 0.0;
-    std::vector<Index> adj_offsets_;                // pore → (throat, pore) CSR
-    std::vector<std::pair<Index, Index>> adj_;      // (throat, neighbour)
-    std::vector<std::uint8_t> open_;                // throat has finite P_e
+    std::vector<Index> adj_offsets_;           // pore → (throat, pore) CSR
+    std::vector<std::pair<Index, Index>> adj_; // (throat, neighbour)
+    std::vector<std::uint8_t> open_;           // throat has finite P_e
     std::vector<PoreState> state_;
     std::vector<std::uint8_t> invaded_;
     std::vector<double> drained_at_, refilled_at_;

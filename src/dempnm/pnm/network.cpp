@@ -20,12 +20,16 @@ std::string fmt(double v) {
     return buf;
 }
 
-std::string fmt(const Vec3& v) { return "(" + fmt(v.x()) + ", " + fmt(v.y()) + ", " + fmt(v.z()) + ")"; }
+std::string fmt(const Vec3& v) {
+    return "(" + fmt(v.x()) + ", " + fmt(v.y()) + ", " + fmt(v.z()) + ")";
+}
 
-int other_axis(int axis, int k) { return (axis + 1 + k) % 3; }
+int other_axis(int axis, int k) {
+    return (axis + 1 + k) % 3;
+}
 
-void validate(std::span<const Vec3> centres, std::span<const double> radii,
-              const Specimen& s, const NetworkOptions& o) {
+void validate(std::span<const Vec3> centres, std::span<const double> radii, const Specimen& s,
+              const NetworkOptions& o) {
     if (centres.size() != radii.size())
         throw InputError("pore network: " + std::to_string(centres.size()) + " centres but " +
                          std::to_string(radii.size()) + " radii");
@@ -75,14 +79,13 @@ void validate(std::span<const Vec3> centres, std::span<const double> radii,
                      c[s.axis] <= s.axial_max;
         }
         if (!inside)
-            throw InputError(
-                "pore network: sphere " + std::to_string(i) + " has its centre " + fmt(c) +
-                " outside the specimen (" +
-                (s.shape == SpecimenShape::box
-                     ? "box " + fmt(s.box_min) + " – " + fmt(s.box_max)
-                     : "cylinder radius " + fmt(s.radius) + ", axial [" + fmt(s.axial_min) +
-                           ", " + fmt(s.axial_max) + "]") +
-                ")");
+            throw InputError("pore network: sphere " + std::to_string(i) + " has its centre " +
+                             fmt(c) + " outside the specimen (" +
+                             (s.shape == SpecimenShape::box
+                                  ? "box " + fmt(s.box_min) + " – " + fmt(s.box_max)
+                                  : "cylinder radius " + fmt(s.radius) + ", axial [" +
+                                        fmt(s.axial_min) + ", " + fmt(s.axial_max) + "]") +
+                             ")");
     }
 }
 
@@ -99,12 +102,14 @@ std::string face_name(int bit) {
 }
 
 double Specimen::volume() const {
-    if (shape == SpecimenShape::box) return (box_max - box_min).prod();
+    if (shape == SpecimenShape::box)
+        return (box_max - box_min).prod();
     return pi * radius * radius * (axial_max - axial_min);
 }
 
 std::uint8_t Specimen::wall_mask() const {
-    if (shape == SpecimenShape::box) return 0x3F;
+    if (shape == SpecimenShape::box)
+        return 0x3F;
     return static_cast<std::uint8_t>((1u << bottom_wall(axis)) | (1u << top_wall(axis)));
 }
 
@@ -139,7 +144,8 @@ std::size_t PoreNetwork::boundary_pore_count() const {
 double PoreNetwork::porosity(bool interior_only) const {
     double v = 0.0, t = 0.0;
     for (std::size_t p = 0; p < pore_count(); ++p) {
-        if (interior_only && pore_boundary[p]) continue;
+        if (interior_only && pore_boundary[p])
+            continue;
         v += pore_volume[p];
         t += pore_region_volume[p];
     }
@@ -192,7 +198,8 @@ PoreNetwork build_pore_network(std::span<const Vec3> centres, std::span<const do
     }
     const double far_radius = options.far_factor * size;
     for (int w = 0; w < wall_count; ++w) {
-        if (!(mask & (1u << w))) continue;
+        if (!(mask & (1u << w)))
+            continue;
         walls[w] = specimen.wall(w);
         const Vec3 on_wall = walls[w].project(middle);
         far_centres.push_back(on_wall - far_radius * walls[w].normal);
@@ -209,7 +216,8 @@ PoreNetwork build_pore_network(std::span<const Vec3> centres, std::span<const do
     // Vertex ids: extra sphere k → wall far_wall[k].
     for (auto& c : tri.cells)
         for (auto& v : c)
-            if (v < 0) v = -1 - far_wall[wall_of_vertex(v)];
+            if (v < 0)
+                v = -1 - far_wall[wall_of_vertex(v)];
 
     const auto region_of = [&](const std::array<Index, 4>& c) {
         std::array<RegionVertex, 4> r{};
@@ -227,7 +235,8 @@ PoreNetwork build_pore_network(std::span<const Vec3> centres, std::span<const do
     const auto cell_walls = [&](const std::array<Index, 4>& c) {
         unsigned m = 0;
         for (Index v : c)
-            if (is_wall_vertex(v)) m |= 1u << wall_of_vertex(v);
+            if (is_wall_vertex(v))
+                m |= 1u << wall_of_vertex(v);
         return m;
     };
 
@@ -248,13 +257,16 @@ PoreNetwork build_pore_network(std::span<const Vec3> centres, std::span<const do
         std::deque<Index> queue;
         for (std::size_t c = 0; c < ncell; ++c) {
             bool outer = false;
-            for (Index n : tri.neighbours[c]) outer = outer || n < 0 || dropped[n];
-            if (outer && !dropped[c]) queue.push_back(static_cast<Index>(c));
+            for (Index n : tri.neighbours[c])
+                outer = outer || n < 0 || dropped[n];
+            if (outer && !dropped[c])
+                queue.push_back(static_cast<Index>(c));
         }
         while (!queue.empty()) {
             const Index c = queue.front();
             queue.pop_front();
-            if (dropped[c] || tested[c]) continue;
+            if (dropped[c] || tested[c])
+                continue;
             tested[c] = 1;
             Vec3 o;
             double rho2 = 0.0;
@@ -263,10 +275,12 @@ PoreNetwork build_pore_network(std::span<const Vec3> centres, std::span<const do
                                  specimen.radial_distance(o) > specimen.radius ||
                                  o[specimen.axis] < specimen.axial_min ||
                                  o[specimen.axis] > specimen.axial_max;
-            if (!outside) continue;
+            if (!outside)
+                continue;
             dropped[c] = 1;
             for (Index n : tri.neighbours[c])
-                if (n >= 0 && !dropped[n]) queue.push_back(n);
+                if (n >= 0 && !dropped[n])
+                    queue.push_back(n);
         }
     }
 
@@ -300,7 +314,8 @@ PoreNetwork build_pore_network(std::span<const Vec3> centres, std::span<const do
         Vec3 mean = Vec3::Zero();
         int nsphere = 0;
         for (int i = 0; i < 4; ++i) {
-            if (region[i].is_wall) continue;
+            if (region[i].is_wall)
+                continue;
             v_solid += spherical_sector_volume(region_solid_angle(region, i), region[i].radius);
             mean += region[i].centre;
             ++nsphere;
@@ -309,7 +324,8 @@ PoreNetwork build_pore_network(std::span<const Vec3> centres, std::span<const do
         Vec3 centre = mean;
         unsigned bits = 0;
         for (int i = 0; i < 4; ++i) {
-            if (!region[i].is_wall) continue;
+            if (!region[i].is_wall)
+                continue;
             centre -= 0.5 * region[i].wall.distance(mean) * region[i].wall.normal;
             bits |= 1u << wall_of_vertex(c[i]);
         }
@@ -319,7 +335,8 @@ PoreNetwork build_pore_network(std::span<const Vec3> centres, std::span<const do
         net.pore_inscribed_radius[p] = rb > 0.0 ? rb : 0.0;
         net.pore_centre[p] = centre;
         bool outer = false;
-        for (Index n : tri.neighbours[cell_of_pore[p]]) outer = outer || n < 0 || dropped[n];
+        for (Index n : tri.neighbours[cell_of_pore[p]])
+            outer = outer || n < 0 || dropped[n];
         if (outer && (specimen.shape == SpecimenShape::cylinder || bits == 0))
             bits |= face_lateral;
         net.pore_boundary[p] = static_cast<std::uint8_t>(bits);
@@ -348,7 +365,8 @@ PoreNetwork build_pore_network(std::span<const Vec3> centres, std::span<const do
         for (int w = 0; w < wall_count; ++w)
             if (mask & (1u << w))
                 protrudes = protrudes || walls[w].distance(centres[i]) < radii[i] * (1.0 - 1e-9);
-        if (protrudes) ++net.stats.protruding_spheres;
+        if (protrudes)
+            ++net.stats.protruding_spheres;
     }
 
     // Throats: one per facet shared by two pores, numbered in pore order.
@@ -365,7 +383,8 @@ PoreNetwork build_pore_network(std::span<const Vec3> centres, std::span<const do
             net.throat_vertices.push_back({c[(j + 1) % 4], c[(j + 2) % 4], c[(j + 3) % 4]});
             net.pore_throats[p][j] = t;
             for (int k = 0; k < 4; ++k)
-                if (tri.neighbours[nc][k] == cell) net.pore_throats[q][k] = t;
+                if (tri.neighbours[nc][k] == cell)
+                    net.pore_throats[q][k] = t;
         }
     }
     const std::size_t nthroat = net.throat_pores.size();
@@ -414,7 +433,8 @@ PoreNetwork build_pore_network(std::span<const Vec3> centres, std::span<const do
         net.throat_msp_radius[t] = r_msp;
         net.throat_entry_pressure[t] = throat_entry_pressure(options, r_msp, r_ins);
     }
-    net.stats.closed_throats = static_cast<std::size_t>(std::count(closed.begin(), closed.end(), 1));
+    net.stats.closed_throats =
+        static_cast<std::size_t>(std::count(closed.begin(), closed.end(), 1));
 
     // Particle ↔ throat and particle ↔ pore maps (CSR, in throat/pore order).
     const auto build_csr = [&](const auto& items, std::vector<Index>& offsets,
@@ -422,13 +442,16 @@ PoreNetwork build_pore_network(std::span<const Vec3> centres, std::span<const do
         offsets.assign(centres.size() + 1, 0);
         for (const auto& it : items)
             for (Index x : it)
-                if (!is_wall_vertex(x)) ++offsets[x + 1];
-        for (std::size_t i = 0; i < centres.size(); ++i) offsets[i + 1] += offsets[i];
+                if (!is_wall_vertex(x))
+                    ++offsets[x + 1];
+        for (std::size_t i = 0; i < centres.size(); ++i)
+            offsets[i + 1] += offsets[i];
         list.resize(offsets.back());
         std::vector<Index> fill(offsets.begin(), offsets.end() - 1);
         for (std::size_t k = 0; k < items.size(); ++k)
             for (Index x : items[k])
-                if (!is_wall_vertex(x)) list[fill[x]++] = static_cast<Index>(k);
+                if (!is_wall_vertex(x))
+                    list[fill[x]++] = static_cast<Index>(k);
     };
     build_csr(net.throat_vertices, net.particle_throat_offsets, net.particle_throats);
     build_csr(net.pore_vertices, net.particle_pore_offsets, net.particle_pores);

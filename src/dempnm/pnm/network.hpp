@@ -37,8 +37,12 @@ enum BoundaryFace : std::uint8_t {
 };
 inline constexpr int wall_count = 6;
 /// Wall index of the bottom (min along `axis`) and top (max) faces.
-inline int bottom_wall(int axis) { return 2 * axis; }
-inline int top_wall(int axis) { return 2 * axis + 1; }
+inline int bottom_wall(int axis) {
+    return 2 * axis;
+}
+inline int top_wall(int axis) {
+    return 2 * axis + 1;
+}
 /// Bits of the faces other than top and bottom: the four side walls of a box, or a cylinder's
 /// lateral surface.
 std::uint8_t side_faces(int axis);
@@ -75,7 +79,8 @@ struct NetworkOptions {
     double surface_tension = 0.0728; ///< γ [N/m], water at 20 °C
     double contact_angle = 0.0;      ///< θ [rad]; MS-P needs θ = 0
     EntryPressureMethod entry_pressure = EntryPressureMethod::msp;
-    /// Cylinder peeling: largest orthogonal-sphere radius kept at the surface, × the largest radius.
+    /// Cylinder peeling: largest orthogonal-sphere radius kept at the surface, × the largest
+    /// radius.
     double lateral_alpha = 2.0;
     /// A wall's fictitious sphere has radius far_factor × the specimen size.
     double far_factor = 1e4;
@@ -93,8 +98,12 @@ struct NetworkStats {
 };
 
 /// Vertex id of a pore or throat: a particle index (≥ 0) or −1 − w for wall w.
-inline bool is_wall_vertex(Index v) { return v < 0; }
-inline int wall_of_vertex(Index v) { return -1 - v; }
+inline bool is_wall_vertex(Index v) {
+    return v < 0;
+}
+inline int wall_of_vertex(Index v) {
+    return -1 - v;
+}
 
 struct PoreNetwork {
     Specimen specimen;
@@ -105,8 +114,8 @@ struct PoreNetwork {
 
     // Pores (cells). Vertices in the cell's (positive) orientation.
     std::vector<std::array<Index, 4>> pore_vertices;
-    std::vector<double> pore_volume;        ///< void volume, ≥ 0 [m³]
-    std::vector<double> pore_region_volume; ///< volume of the pore's region (solid + void) [m³]
+    std::vector<double> pore_volume;           ///< void volume, ≥ 0 [m³]
+    std::vector<double> pore_region_volume;    ///< volume of the pore's region (solid + void) [m³]
     std::vector<double> pore_inscribed_radius; ///< pore-body radius R_b [m] (0 if none)
     std::vector<Vec3> pore_centre;             ///< a point inside the region (for output)
     std::vector<std::uint8_t> pore_boundary;   ///< BoundaryFace bits; 0 for interior pores

@@ -16,8 +16,9 @@ namespace dempnm::pnm {
 namespace {
 
 using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
-using VertexBase = CGAL::Triangulation_vertex_base_with_info_3<
-    Index, Kernel, CGAL::Regular_triangulation_vertex_base_3<Kernel>>;
+using VertexBase =
+    CGAL::Triangulation_vertex_base_with_info_3<Index, Kernel,
+                                                CGAL::Regular_triangulation_vertex_base_3<Kernel>>;
 // Hidden points are found from the vertices' info, so the cells need not keep them (faster).
 using CellBase = CGAL::Triangulation_cell_base_with_info_3<
     Index, Kernel,
@@ -28,23 +29,31 @@ using Regular = CGAL::Regular_triangulation_3<Kernel, Tds>;
 using Point = Kernel::Point_3;
 using WeightedPoint = Kernel::Weighted_point_3;
 
-Point to_point(const Vec3& p) { return Point(p.x(), p.y(), p.z()); }
+Point to_point(const Vec3& p) {
+    return Point(p.x(), p.y(), p.z());
+}
 
 } // namespace
 
 int affine_dimension(std::span<const Vec3> points) {
-    if (points.empty()) return -1;
+    if (points.empty())
+        return -1;
     const Point p0 = to_point(points[0]);
     std::size_t i1 = 0;
-    while (i1 < points.size() && to_point(points[i1]) == p0) ++i1;
-    if (i1 == points.size()) return 0;
+    while (i1 < points.size() && to_point(points[i1]) == p0)
+        ++i1;
+    if (i1 == points.size())
+        return 0;
     const Point p1 = to_point(points[i1]);
     std::size_t i2 = i1 + 1;
-    while (i2 < points.size() && CGAL::collinear(p0, p1, to_point(points[i2]))) ++i2;
-    if (i2 >= points.size()) return 1;
+    while (i2 < points.size() && CGAL::collinear(p0, p1, to_point(points[i2])))
+        ++i2;
+    if (i2 >= points.size())
+        return 1;
     const Point p2 = to_point(points[i2]);
     for (std::size_t i3 = i2 + 1; i3 < points.size(); ++i3)
-        if (CGAL::orientation(p0, p1, p2, to_point(points[i3])) != CGAL::COPLANAR) return 3;
+        if (CGAL::orientation(p0, p1, p2, to_point(points[i3])) != CGAL::COPLANAR)
+            return 3;
     return 2;
 }
 
@@ -54,7 +63,8 @@ Triangulation regular_triangulation(std::span<const Vec3> centres, std::span<con
     const int dim = affine_dimension(centres);
     if (dim < 3) {
         const char* what[] = {"no spheres", "all sphere centres coincide",
-                              "all sphere centres are collinear", "all sphere centres are coplanar"};
+                              "all sphere centres are collinear",
+                              "all sphere centres are coplanar"};
         throw InputError(std::string("pore network: ") + what[dim + 1] +
                          "; a regular triangulation needs spheres spanning three dimensions");
     }
@@ -82,17 +92,21 @@ Triangulation regular_triangulation(std::span<const Vec3> centres, std::span<con
                              c->vertex(3)->info()});
     }
     for (auto c = rt.all_cells_begin(); c != rt.all_cells_end(); ++c)
-        if (rt.is_infinite(c)) c->info() = -1;
+        if (rt.is_infinite(c))
+            c->info() = -1;
     out.neighbours.resize(out.cells.size());
     for (auto c = rt.finite_cells_begin(); c != rt.finite_cells_end(); ++c)
-        for (int j = 0; j < 4; ++j) out.neighbours[c->info()][j] = c->neighbor(j)->info();
+        for (int j = 0; j < 4; ++j)
+            out.neighbours[c->info()][j] = c->neighbor(j)->info();
 
     std::vector<char> present(centres.size(), 0);
     for (auto v = rt.finite_vertices_begin(); v != rt.finite_vertices_end(); ++v)
-        if (v->info() >= 0) present[v->info()] = 1;
+        if (v->info() >= 0)
+            present[v->info()] = 1;
     Regular::Cell_handle hint;
     for (std::size_t i = 0; i < centres.size(); ++i) {
-        if (present[i]) continue;
+        if (present[i])
+            continue;
         out.hidden_spheres.push_back(static_cast<Index>(i));
         hint = hint == Regular::Cell_handle() ? rt.locate(points[i].first)
                                               : rt.locate(points[i].first, hint);

@@ -11,7 +11,8 @@ namespace {
 
 // |a − b| ≤ tol·|b|
 ::testing::AssertionResult near_rel(double a, double b, double tol) {
-    if (std::abs(a - b) <= tol * std::abs(b)) return ::testing::AssertionSuccess();
+    if (std::abs(a - b) <= tol * std::abs(b))
+        return ::testing::AssertionSuccess();
     return ::testing::AssertionFailure() << a << " vs " << b << " (rel. diff "
                                          << std::abs(a - b) / std::abs(b) << " > " << tol << ")";
 }
@@ -42,7 +43,8 @@ RegionVertex wall_vertex(const Vec3& n, double offset) {
 TEST(PnmGeometry, RegularTetrahedronOfTouchingSpheres) {
     auto p = regular_tetrahedron();
     double v = tetrahedron_volume(p[0], p[1], p[2], p[3]);
-    if (v < 0) std::swap(p[2], p[3]);
+    if (v < 0)
+        std::swap(p[2], p[3]);
     v = tetrahedron_volume(p[0], p[1], p[2], p[3]);
     // V = a³/(6√2), a = 2
     EXPECT_TRUE(near_rel(v, 8.0 / (6.0 * std::sqrt(2.0)), 1e-14));
@@ -50,7 +52,8 @@ TEST(PnmGeometry, RegularTetrahedronOfTouchingSpheres) {
     const double omega_exact = std::acos(23.0 / 27.0);
     EXPECT_TRUE(near_rel(omega_exact, 0.551286, 0.5e-6 / 0.551286));
     const auto cell = sphere_cell(p, 1.0);
-    for (int i = 0; i < 4; ++i) EXPECT_TRUE(near_rel(region_solid_angle(cell, i), omega_exact, 1e-12));
+    for (int i = 0; i < 4; ++i)
+        EXPECT_TRUE(near_rel(region_solid_angle(cell, i), omega_exact, 1e-12));
     const double v_solid = 4.0 * spherical_sector_volume(omega_exact, 1.0);
     EXPECT_TRUE(near_rel(v_solid, 0.735047, 0.5e-6 / 0.735047));
     const double v_pore = tetrahedron_pore_volume(p, {1, 1, 1, 1});
@@ -86,10 +89,9 @@ TEST(PnmGeometry, SolidAngleOfAnOctantAndTheSliverBranch) {
     EXPECT_NEAR(omega, 6.109, 0.5e-3);
     // Closed check of the branch: from a point inside a tetrahedron the four faces subtend 4π.
     const Vec3 d(0, 0, 1);
-    const double sum = std::abs(solid_angle(a - o, b - o, c - o)) +
-                       std::abs(solid_angle(a - o, b - o, d - o)) +
-                       std::abs(solid_angle(a - o, c - o, d - o)) +
-                       std::abs(solid_angle(b - o, c - o, d - o));
+    const double sum =
+        std::abs(solid_angle(a - o, b - o, c - o)) + std::abs(solid_angle(a - o, b - o, d - o)) +
+        std::abs(solid_angle(a - o, c - o, d - o)) + std::abs(solid_angle(b - o, c - o, d - o));
     EXPECT_TRUE(near_rel(sum, 4 * pi, 1e-13));
 }
 
@@ -124,8 +126,8 @@ class MspTable : public ::testing::TestWithParam<MspRow> {};
 TEST_P(MspTable, EqualSpheresWithGap) {
     const MspRow row = GetParam();
     const double d = 2.0 + row.gap;
-    const auto s = throat_section(Vec3(0, 0, 0), Vec3(d, 0, 0), Vec3(d / 2, d * std::sqrt(3.0) / 2, 0),
-                                  1, 1, 1);
+    const auto s = throat_section(Vec3(0, 0, 0), Vec3(d, 0, 0),
+                                  Vec3(d / 2, d * std::sqrt(3.0) / 2, 0), 1, 1, 1);
     const double r_ins = inscribed_radius(s);
     // Equilateral triangle: r_ins = d/√3 − 1 (circumradius minus the sphere radius).
     EXPECT_TRUE(near_rel(r_ins, d / std::sqrt(3.0) - 1.0, 1e-13));
@@ -165,7 +167,8 @@ TEST(PnmGeometry, WallThroatInscribedCircles) {
     WallPlane floor;
     floor.normal = Vec3::UnitZ();
     floor.offset = 0.0;
-    // Two touching unit spheres resting on the wall: centre (1, ρ), √(1 + (1−ρ)²) = 1 + ρ → ρ = 1/4.
+    // Two touching unit spheres resting on the wall: centre (1, ρ), √(1 + (1−ρ)²) = 1 + ρ → ρ =
+    // 1/4.
     const auto s = throat_section(Vec3(0, 0, 1), Vec3(2, 0, 1), 1, 1, floor);
     EXPECT_TRUE(near_rel(inscribed_radius(s), 0.25, 1e-13));
     // Trapezoid area 2 × 1, minus two quarter discs.
@@ -230,14 +233,15 @@ TEST(PnmGeometry, RegionVolumesWithWalls) {
     EXPECT_TRUE(near_rel(sign * region_solid_angle(corner, 0), pi / 2, 1e-14));
     // Ball tangent to three planes and the sphere: √3 (h − ρ) = r + ρ for a centre at (h, h, h).
     corner[0].centre = Vec3(2, 2, 2);
-    EXPECT_TRUE(near_rel(pore_body_radius(corner), (std::sqrt(3.0) * 2 - 0.3) / (std::sqrt(3.0) + 1),
-                         1e-12));
+    EXPECT_TRUE(near_rel(pore_body_radius(corner),
+                         (std::sqrt(3.0) * 2 - 0.3) / (std::sqrt(3.0) + 1), 1e-12));
     // Three spheres and a floor: truncated prism, projected area × mean height.
     std::array<RegionVertex, 4> prism{};
     prism[0].centre = Vec3(0, 0, 1);
     prism[1].centre = Vec3(2, 0, 2);
     prism[2].centre = Vec3(0, 3, 3);
-    for (int i = 0; i < 3; ++i) prism[i].radius = 0.1;
+    for (int i = 0; i < 3; ++i)
+        prism[i].radius = 0.1;
     prism[3] = wall_vertex(Vec3::UnitZ(), 0.0);
     EXPECT_TRUE(near_rel(std::abs(region_volume(prism)), 3.0 * (1 + 2 + 3) / 3.0, 1e-14));
     // Two spheres and an edge: ∫ d1 d2 du with linear distances.

@@ -17,16 +17,17 @@ using S = PoreState;
 
 // A graph from throat list and entry pressures; unit pore volumes.
 InvasionNetwork graph(std::size_t pores, std::vector<std::array<Index, 2>> throats,
-                      std::vector<double> entry, std::vector<Index> air,
-                      std::vector<Index> water) {
+                      std::vector<double> entry, std::vector<Index> air, std::vector<Index> water) {
     InvasionNetwork n;
     n.pore_count = pores;
     n.throat_pores = std::move(throats);
     n.throat_entry_pressure = std::move(entry);
     n.air_reservoir.assign(pores, 0);
     n.water_reservoir.assign(pores, 0);
-    for (Index p : air) n.air_reservoir[p] = 1;
-    for (Index p : water) n.water_reservoir[p] = 1;
+    for (Index p : air)
+        n.air_reservoir[p] = 1;
+    for (Index p : water)
+        n.water_reservoir[p] = 1;
     return n;
 }
 
@@ -207,7 +208,8 @@ double sr(const Invasion& inv) {
 
 std::vector<double> suction_ladder(double lo, double hi, int n) {
     std::vector<double> s;
-    for (int k = 0; k < n; ++k) s.push_back(lo * std::pow(hi / lo, k / double(n - 1)));
+    for (int k = 0; k < n; ++k)
+        s.push_back(lo * std::pow(hi / lo, k / double(n - 1)));
     return s;
 }
 
@@ -225,7 +227,8 @@ TEST(PnmInvasionNetwork, ForwardAndBackwardTrappingAgree) {
     }
     EXPECT_TRUE(std::equal(a.pore_state().begin(), a.pore_state().end(), b.pore_state().begin()));
     std::size_t trapped = 0;
-    for (auto s : a.pore_state()) trapped += s == S::trapped_water;
+    for (auto s : a.pore_state())
+        trapped += s == S::trapped_water;
     EXPECT_GT(trapped, 0u) << "the test should exercise trapping";
 }
 
@@ -244,9 +247,11 @@ TEST(PnmInvasionNetwork, EventsAndStepsGiveTheSameStates) {
                 ASSERT_FALSE(events.pore_drainage_suction()[p] <= s) << "pore " << p << " at " << s;
             }
         std::size_t drained = 0;
-        for (const auto& e : ev) drained += e.suction <= s;
+        for (const auto& e : ev)
+            drained += e.suction <= s;
         std::size_t air = 0;
-        for (auto st : steps.pore_state()) air += !holds_water(st);
+        for (auto st : steps.pore_state())
+            air += !holds_water(st);
         ASSERT_EQ(air, drained) << s;
     }
     EXPECT_TRUE(std::equal(steps.pore_state().begin(), steps.pore_state().end(),
@@ -256,11 +261,13 @@ TEST(PnmInvasionNetwork, EventsAndStepsGiveTheSameStates) {
 TEST(PnmInvasionNetwork, NeverEnteredBelowTheEntryPressureOfItsThroat) {
     const auto& f = fixture();
     Invasion inv(f.graph);
-    for (double s : suction_ladder(5e3, 2e5, 15)) inv.drain_to(s);
+    for (double s : suction_ladder(5e3, 2e5, 15))
+        inv.drain_to(s);
     std::size_t checked = 0;
     for (std::size_t p = 0; p < f.network.pore_count(); ++p) {
         const Index t = inv.pore_entry_throat()[p];
-        if (t < 0) continue;
+        if (t < 0)
+            continue;
         ++checked;
         EXPECT_GE(inv.pore_drainage_suction()[p], f.graph.throat_entry_pressure[t]);
         // It came from a pore that was air.
@@ -357,10 +364,12 @@ TEST(PnmInvasionNetwork, ScanningCurvesStayInsideTheMainLoop) {
     const auto& f = fixture();
     const MainLoop m = main_loop(false);
     const std::size_t n = m.ladder.size();
-    for (std::size_t k = 0; k < n; ++k) EXPECT_LE(m.wet[k], m.dry[k]) << k;
+    for (std::size_t k = 0; k < n; ++k)
+        EXPECT_LE(m.wet[k], m.dry[k]) << k;
     for (std::size_t rev : {n / 4, n / 2, 3 * n / 4}) {
         Invasion a(f.graph, false);
-        for (std::size_t k = 0; k <= rev; ++k) a.drain_to(m.ladder[k]);
+        for (std::size_t k = 0; k <= rev; ++k)
+            a.drain_to(m.ladder[k]);
         for (std::size_t k = rev + 1; k-- > 0;) {
             a.imbibe_to(m.ladder[k]);
             EXPECT_LE(sr(a), m.dry[k]) << "wetting scan from " << rev << " at " << k;
@@ -368,7 +377,8 @@ TEST(PnmInvasionNetwork, ScanningCurvesStayInsideTheMainLoop) {
         }
         Invasion b(f.graph, false);
         b.drain_to(inf);
-        for (std::size_t k = n; k-- > rev;) b.imbibe_to(m.ladder[k]);
+        for (std::size_t k = n; k-- > rev;)
+            b.imbibe_to(m.ladder[k]);
         for (std::size_t k = rev; k < n; ++k) {
             b.drain_to(m.ladder[k]);
             EXPECT_LE(sr(b), m.dry[k]) << "drying scan from " << rev << " at " << k;
@@ -385,11 +395,13 @@ TEST(PnmInvasionNetwork, ScanningWithTrappingStaysUnderItsDryingCurve) {
     const auto& f = fixture();
     const MainLoop m = main_loop(true);
     const std::size_t n = m.ladder.size();
-    for (std::size_t k = 0; k < n; ++k) EXPECT_LE(m.wet[k], m.dry[k]) << k;
+    for (std::size_t k = 0; k < n; ++k)
+        EXPECT_LE(m.wet[k], m.dry[k]) << k;
     EXPECT_LT(m.wet[0], 1.0); // entrapped air
     for (std::size_t rev : {n / 4, n / 2, 3 * n / 4}) {
         Invasion a(f.graph);
-        for (std::size_t k = 0; k <= rev; ++k) a.drain_to(m.ladder[k]);
+        for (std::size_t k = 0; k <= rev; ++k)
+            a.drain_to(m.ladder[k]);
         double previous = sr(a);
         for (std::size_t k = rev + 1; k-- > 0;) {
             a.imbibe_to(m.ladder[k]);

@@ -103,9 +103,9 @@ TEST(PnmNetwork, SolidAnglesAroundEverySphereAddUpToFourPi) {
 
 TEST(PnmNetwork, RegularTetrahedronInsideABox) {
     const double k = 1.0 / std::sqrt(2.0);
-    const std::vector<Vec3> c{Vec3(k, k, k) + Vec3::Constant(5), Vec3(k, -k, -k) + Vec3::Constant(5),
-                              Vec3(-k, k, -k) + Vec3::Constant(5),
-                              Vec3(-k, -k, k) + Vec3::Constant(5)};
+    const std::vector<Vec3> c{
+        Vec3(k, k, k) + Vec3::Constant(5), Vec3(k, -k, -k) + Vec3::Constant(5),
+        Vec3(-k, k, -k) + Vec3::Constant(5), Vec3(-k, -k, k) + Vec3::Constant(5)};
     const std::vector<double> r(4, 1.0);
     Specimen s;
     s.box_min = Vec3::Zero();
@@ -114,10 +114,13 @@ TEST(PnmNetwork, RegularTetrahedronInsideABox) {
     int found = 0;
     for (std::size_t p = 0; p < n.pore_count(); ++p) {
         bool real = true;
-        for (Index v : n.pore_vertices[p]) real = real && !is_wall_vertex(v);
-        if (!real) continue;
+        for (Index v : n.pore_vertices[p])
+            real = real && !is_wall_vertex(v);
+        if (!real)
+            continue;
         ++found;
-        EXPECT_NEAR(n.pore_volume[p], 2 * std::sqrt(2.0) / 3 - 4 * std::acos(23.0 / 27.0) / 3, 1e-12);
+        EXPECT_NEAR(n.pore_volume[p], 2 * std::sqrt(2.0) / 3 - 4 * std::acos(23.0 / 27.0) / 3,
+                    1e-12);
         EXPECT_NEAR(n.pore_inscribed_radius[p], std::sqrt(6.0) / 2 - 1, 1e-12);
         EXPECT_EQ(n.pore_boundary[p], 0);
         for (Index t : n.pore_throats[p]) {
@@ -130,7 +133,8 @@ TEST(PnmNetwork, RegularTetrahedronInsideABox) {
     }
     EXPECT_EQ(found, 1);
     double pores = 0.0;
-    for (double v : n.pore_volume) pores += v;
+    for (double v : n.pore_volume)
+        pores += v;
     EXPECT_NEAR(pores + n.solid_volume, 1000.0, 1e-9);
 }
 
@@ -140,7 +144,8 @@ TEST(PnmNetwork, MapsAreConsistent) {
     std::size_t real_vertices = 0;
     for (std::size_t t = 0; t < n.throat_count(); ++t) {
         for (Index v : n.throat_vertices[t]) {
-            if (is_wall_vertex(v)) continue;
+            if (is_wall_vertex(v))
+                continue;
             ++real_vertices;
             const auto around = n.throats_of_particle(v);
             EXPECT_NE(std::find(around.begin(), around.end(), static_cast<Index>(t)), around.end());
@@ -157,11 +162,13 @@ TEST(PnmNetwork, MapsAreConsistent) {
     for (std::size_t p = 0; p < n.pore_count(); ++p) {
         unsigned walls = 0;
         for (Index v : n.pore_vertices[p])
-            if (is_wall_vertex(v)) walls |= 1u << wall_of_vertex(v);
+            if (is_wall_vertex(v))
+                walls |= 1u << wall_of_vertex(v);
         EXPECT_EQ(n.pore_boundary[p], walls) << "box pores are flagged by their walls only";
         for (int j = 0; j < 4; ++j) {
             const Index t = n.pore_throats[p][j];
-            if (t < 0) continue;
+            if (t < 0)
+                continue;
             const auto& tp = n.throat_pores[t];
             EXPECT_TRUE(tp[0] == static_cast<Index>(p) || tp[1] == static_cast<Index>(p));
         }
@@ -190,7 +197,8 @@ TEST(PnmNetwork, HiddenSphereIsCountedAsSolid) {
     EXPECT_EQ(n.sphere_hidden.back(), 1);
     EXPECT_TRUE(n.throats_of_particle(static_cast<Index>(pk.radii.size() - 1)).empty());
     double pores = 0.0;
-    for (double v : n.pore_volume) pores += v;
+    for (double v : n.pore_volume)
+        pores += v;
     const double box = pk.specimen.volume();
     EXPECT_NEAR(pores - n.stats.clamped_volume + n.solid_volume, box, 1e-10 * box);
 }
@@ -207,7 +215,8 @@ TEST(PnmNetwork, CylinderLateralSurfaceHasNoHullSlivers) {
         regions += n.pore_region_volume[p];
         top += (n.pore_boundary[p] & (1u << top_wall(2))) ? 1 : 0;
         bottom += (n.pore_boundary[p] & (1u << bottom_wall(2))) ? 1 : 0;
-        if (!(n.pore_boundary[p] & face_lateral)) continue;
+        if (!(n.pore_boundary[p] & face_lateral))
+            continue;
         ++lateral;
         // A pore on the surface is well shaped: its orthogonal sphere is small and its centre
         // inside the specimen (a flat hull sliver has a huge one, far away).
@@ -232,17 +241,22 @@ TEST(PnmNetwork, BadInputIsAClearError) {
                                  Vec3(0.3, 0.3, 0.8)};
     EXPECT_NE(error_of(std::span(four).first(1), std::vector<double>{0.1}, box).find("at least 4"),
               std::string::npos);
-    EXPECT_NE(error_of(std::span(four).first(3), std::vector<double>(3, 0.1), box).find("at least 4"),
+    EXPECT_NE(
+        error_of(std::span(four).first(3), std::vector<double>(3, 0.1), box).find("at least 4"),
+        std::string::npos);
+    EXPECT_NE(error_of(four, std::vector<double>{0.1, 0.0, 0.1, 0.1}, box).find("radius"),
               std::string::npos);
-    EXPECT_NE(error_of(four, std::vector<double>{0.1, 0.0, 0.1, 0.1}, box).find("radius"), std::string::npos);
-    EXPECT_NE(error_of(four, std::vector<double>{0.1, -0.1, 0.1, 0.1}, box).find("sphere 1"), std::string::npos);
+    EXPECT_NE(error_of(four, std::vector<double>{0.1, -0.1, 0.1, 0.1}, box).find("sphere 1"),
+              std::string::npos);
     EXPECT_NE(error_of(four, std::vector<double>{0.1, 0.1}, box).find("radii"), std::string::npos);
     std::vector<Vec3> plane;
-    for (int i = 0; i < 10; ++i) plane.emplace_back(0.1 + 0.08 * i, 0.1 + 0.05 * (i % 3), 0.5);
+    for (int i = 0; i < 10; ++i)
+        plane.emplace_back(0.1 + 0.08 * i, 0.1 + 0.05 * (i % 3), 0.5);
     EXPECT_NE(error_of(plane, std::vector<double>(10, 0.01), box).find("coplanar"),
               std::string::npos);
     std::vector<Vec3> line;
-    for (int i = 0; i < 6; ++i) line.emplace_back(0.1 + 0.1 * i, 0.5, 0.5);
+    for (int i = 0; i < 6; ++i)
+        line.emplace_back(0.1 + 0.1 * i, 0.5, 0.5);
     EXPECT_NE(error_of(line, std::vector<double>(6, 0.01), box).find("collinear"),
               std::string::npos);
     std::vector<Vec3> same(5, Vec3(0.5, 0.5, 0.5));

@@ -96,9 +96,9 @@ TEST(SwrcSettings, ParsesSpecimensPathsAndReservoirs) {
 TEST(SwrcSettings, MistakesAreNamed) {
     EXPECT_NE(error_of("[specimen]\nbox = \"0,0,0,1,1\"\n").find("expected 6"), std::string::npos);
     EXPECT_NE(error_of("[specimen]\nbox = \"0,0,0,1,1,x\"\n").find("'x'"), std::string::npos);
-    EXPECT_NE(error_of("[specimen]\nbox = \"0,0,0,1,1,1\"\ncylinder = \"0,0,1,0,1\"\n")
-                  .find("both"),
-              std::string::npos);
+    EXPECT_NE(
+        error_of("[specimen]\nbox = \"0,0,0,1,1,1\"\ncylinder = \"0,0,1,0,1\"\n").find("both"),
+        std::string::npos);
     EXPECT_NE(error_of("[reservoir]\nair = \"roof\"\n").find("'roof'"), std::string::npos);
     EXPECT_NE(error_of("[reservoir]\nair = \"top\"\nwater = \"top\"\n").find("share"),
               std::string::npos);
@@ -107,8 +107,7 @@ TEST(SwrcSettings, MistakesAreNamed) {
     EXPECT_NE(error_of("[path]\nsuctions = \"1e3\"\n").find("path.mode"), std::string::npos);
     EXPECT_NE(error_of("[fluid]\ncontact_angle_deg = 20.0\n").find("MS-P"), std::string::npos);
     // Unknown keys and wrong ranges are found by the TOML reader, with file and line.
-    EXPECT_NE(error_of("[fluid]\nsurface_tensoin = 0.07\n").find("case.toml:2"),
-              std::string::npos);
+    EXPECT_NE(error_of("[fluid]\nsurface_tensoin = 0.07\n").find("case.toml:2"), std::string::npos);
     EXPECT_NE(error_of("\n[fluid]\nsurface_tension = -1.0\n").find("case.toml:3"),
               std::string::npos);
 }
