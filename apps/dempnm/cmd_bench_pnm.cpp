@@ -12,10 +12,19 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <ctime>
 #include <limits>
 
 namespace dempnm::app {
 namespace {
+
+// CPU time of the process (all threads) [s]: with the wall time it tells how much a run waited
+// for a core on a loaded machine.
+double process_cpu_seconds() {
+    timespec t{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+    return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
 
 struct BenchPnmOptions {
     std::string packing, box, cylinder, axis = "z", write_packing;
@@ -75,19 +84,23 @@ void run_bench_pnm(const BenchPnmOptions& o) {
 
     constexpr double inf = std::numeric_limits<double>::infinity();
     double best_network = inf, best_tri = inf, best_geo = inf, best_drain = inf;
+    double best_network_cpu = inf, best_drain_cpu = inf;
     pnm::PoreNetwork net;
     std::vector<lab::SwrcPoint> curve;
     std::size_t events = 0;
     for (int rep = 0; rep < o.repeat; ++rep) {
         const Timer t_net;
+        const double cpu_net = process_cpu_seconds();
         net = pnm::build_pore_network(packing.centres, packing.radii, specimen, settings.network);
         const double t_network = t_net.seconds();
+        best_network_cpu = std::min(best_network_cpu, process_cpu_seconds() - cpu_net);
         best_network = std::min(best_network, t_network);
         best_tri = std::min(best_tri, net.stats.triangulation_seconds);
         best_geo = std::min(best_geo, net.stats.geometry_seconds);
 
         // The whole event-driven primary drainage curve with trapping.
         const Timer t_drain;
+        const double cpu_drain = process_cpu_seconds();
         std::vector<std::uint8_t> counted;
         pnm::Invasion invasion(lab::invasion_network(net, settings, counted), settings.trapping);
         std::vector<pnm::InvasionEvent> ev;
@@ -104,6 +117,7 @@ void run_bench_pnm(const BenchPnmOptions& o) {
         lab::append_event_points(ev, true, net.pore_volume, counted, counted_volume, total_volume,
                                  water, water_all, air, curve[0], curve);
         best_drain = std::min(best_drain, t_drain.seconds());
+        best_drain_cpu = std::min(best_drain_cpu, process_cpu_seconds() - cpu_drain);
         events = ev.size();
     }
     const lab::SwrcAnalysis a = lab::analyse_drying(curve, true);
@@ -121,6 +135,8 @@ void run_bench_pnm(const BenchPnmOptions& o) {
         .add("triangulation_seconds", best_tri)
         .add("geometry_seconds", best_geo)
         .add("drainage_seconds", best_drain)
+        .add("network_cpu_seconds", best_network_cpu)
+        .add("drainage_cpu_seconds", best_drain_cpu)
         .add("drainage_events", events)
         .add("curve_points", curve.size())
         .add("packing_porosity", 1.0 - net.solid_volume / specimen.volume())

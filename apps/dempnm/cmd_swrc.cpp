@@ -92,7 +92,12 @@ void run_swrc_command(const SwrcOptions& o) {
     if (!o.quiet)
         std::fprintf(stderr, "swrc: %zu spheres from %s\n", packing.size(),
                      params.text("packing.file").c_str());
-    const lab::SwrcResult r = lab::run_swrc(packing.centres, packing.radii, settings);
+    lab::SwrcResult r;
+    try {
+        r = lab::run_swrc(packing.centres, packing.radii, settings);
+    } catch (const InputError& e) {
+        throw InputError(params.text("packing.file") + ": " + e.what());
+    }
     lab::write_swrc_results(r, settings, params, dir, packing.centres);
     if (!o.quiet) {
         const auto& a = r.analysis;

@@ -21,6 +21,8 @@ const TestPacking& packing() {
         o.count = 1500;
         o.porosity = 0.42;
         o.seed = 5;
+        o.growth_stages = 8; // a quick packing is enough here
+        o.sweeps_per_stage = 20;
         return generate_test_packing(o);
     }();
     return p;

@@ -30,7 +30,8 @@ Mat3 love_weber_stress(const System& s, double volume, bool include_walls) {
             for (std::size_t c = 0; c < w.contacts.particle.size(); ++c) {
                 if (w.contacts.overlap[c] <= 0.0) continue;
                 const std::size_t p = static_cast<std::size_t>(w.contacts.particle[c]);
-                const Vec3 lever = -s.particles.radius[p] * w.normal;
+                // The contact point lies on the wall plane, r − δ from the centre.
+                const Vec3 lever = -(s.particles.radius[p] - w.contacts.overlap[c]) * w.normal;
                 sigma += w.contacts.force[c] * lever.transpose();
             }
         for (const auto& cy : s.cylinders)
@@ -39,7 +40,8 @@ Mat3 love_weber_stress(const System& s, double volume, bool include_walls) {
                 const std::size_t p = static_cast<std::size_t>(cy.contacts.particle[c]);
                 Vec3 radial(pos[p].x() - cy.cx, pos[p].y() - cy.cy, 0.0);
                 radial.normalize();
-                sigma += cy.contacts.force[c] * (s.particles.radius[p] * radial).transpose();
+                sigma += cy.contacts.force[c] *
+                         ((s.particles.radius[p] - cy.contacts.overlap[c]) * radial).transpose();
             }
     }
     return sigma / volume;

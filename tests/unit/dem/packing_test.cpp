@@ -130,8 +130,8 @@ TEST(Packing, ServoWallsReachIsotropicTarget) {
 }
 
 TEST(Packing, LoveWeberIsBoundaryTensorMinusUnbalancedMoment) {
-    // An identity at any instant, equilibrium or not: with contact points x_c (wall contacts at
-    // x_p − r n) and F_p the contact resultant of particle p,
+    // An identity at any instant, equilibrium or not: with contact points x_c (wall contacts on
+    // the wall plane, x_p − (r − δ) n) and F_p the contact resultant of particle p,
     //     V σ_LW = Σ_wall f ⊗ x_c − Σ_p F_p ⊗ x_p,
     // because each pair force appears on both particles with opposite signs.
     System s;
@@ -150,7 +150,8 @@ TEST(Packing, LoveWeberIsBoundaryTensorMinusUnbalancedMoment) {
     for (const auto& w : s.planes)
         for (std::size_t c = 0; c < w.contacts.particle.size(); ++c) {
             const auto p = static_cast<std::size_t>(w.contacts.particle[c]);
-            const Vec3 xc = s.particles.position[p] - s.particles.radius[p] * w.normal;
+            const Vec3 xc = s.particles.position[p] -
+                            (s.particles.radius[p] - w.contacts.overlap[c]) * w.normal;
             boundary += w.contacts.force[c] * xc.transpose();
         }
     for (std::size_t p = 0; p < s.particles.size(); ++p) {

@@ -191,6 +191,8 @@ const Fixture& fixture() {
         o.count = 700;
         o.porosity = 0.42;
         o.seed = 3;
+        o.growth_stages = 8; // a quick packing is enough here
+        o.sweeps_per_stage = 20;
         x.packing = lab::generate_test_packing(o);
         x.network = build_pore_network(x.packing.centres, x.packing.radii, x.packing.specimen);
         lab::SwrcSettings s;

@@ -16,6 +16,8 @@ const lab::TestPacking& box_packing() {
         o.count = 700;
         o.porosity = 0.42;
         o.seed = 7;
+        o.growth_stages = 8; // a quick packing is enough here
+        o.sweeps_per_stage = 20;
         return lab::generate_test_packing(o);
     }();
     return p;
@@ -28,6 +30,8 @@ const lab::TestPacking& cylinder_packing() {
         o.porosity = 0.42;
         o.cylinder = true;
         o.seed = 11;
+        o.growth_stages = 8; // a quick packing is enough here
+        o.sweeps_per_stage = 20;
         return lab::generate_test_packing(o);
     }();
     return p;
