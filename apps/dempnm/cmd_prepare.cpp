@@ -20,10 +20,12 @@ namespace {
 struct PrepareOptions {
     std::string case_path;
     std::int64_t particles = 0;
+    bool particles_given = false; ///< the schema checks the range of --particles
     std::int64_t seed = -1;
     int threads = 0;
     std::string out;
     bool quiet = false;
+    bool check = false;
 };
 
 char buf[256];
@@ -142,8 +144,20 @@ namespace {
 
 void run_prepare(const PrepareOptions& o) {
     ParamSet params = load_case("prepare", o.case_path);
-    if (o.particles > 0) params.set_integer("specimen.particles", o.particles, "--particles");
+    if (o.particles_given)
+        params.set_integer("specimen.particles", o.particles, "--particles");
     if (o.seed >= 0) params.set_integer("specimen.seed", o.seed, "--seed");
+    { // the whole case is validated before the run folder is created
+        const lab::SpecimenParams sp = lab::specimen_params(params);
+        if (!sp.grading_curve.empty())
+            (void)lab::read_grading_curve(sp.grading_curve);
+    }
+    if (o.check) {
+        std::printf("prepare: the case is valid (--check: nothing run)\n");
+        return;
+    }
+    if (o.out.empty())
+        throw CLI::RequiredError("--out");
     const int threads = use_threads(o.threads);
     const std::filesystem::path dir = o.out;
     start_run_folder(dir, params, "prepare", threads);
@@ -169,15 +183,18 @@ void register_prepare(CLI::App& app) {
                    "stress and void ratio");
     cmd->add_option("case", o->case_path, "TOML case file (see 'dempnm print-defaults prepare')")
         ->check(CLI::ExistingFile);
-    cmd->add_option("--particles", o->particles, "number of spheres (overrides the case)")
-        ->check(CLI::PositiveNumber);
+    cmd->add_option("--particles", o->particles, "number of spheres (overrides the case)");
     cmd->add_option("--seed", o->seed, "random seed (overrides the case)")
         ->check(CLI::NonNegativeNumber);
     cmd->add_option("--threads", o->threads, "OpenMP threads (0 = all cores)")
         ->check(CLI::NonNegativeNumber);
-    cmd->add_option("--out", o->out, "run folder")->required();
+    cmd->add_option("--out", o->out, "run folder (required unless --check)");
     cmd->add_flag("--quiet", o->quiet, "no progress line");
-    cmd->callback([o] { run_prepare(*o); });
+    cmd->add_flag("--check", o->check, "validate the case and the command line, run nothing");
+    cmd->callback([o, cmd] {
+        o->particles_given = cmd->count("--particles") > 0;
+        run_prepare(*o);
+    });
 }
 
 } // namespace dempnm::app

@@ -26,9 +26,11 @@ bool run_sets(const std::string& key) {
 struct RunOptions {
     std::string case_path;
     std::int64_t particles = 0;
+    bool particles_given = false; ///< the schema checks the range of --particles
     int threads = 0;
     std::string out;
     bool quiet = false;
+    bool check = false;
 };
 
 /// Run a plotting script with Debian's python3 (which has matplotlib); a missing interpreter or
@@ -49,12 +51,10 @@ void plot(const std::string& script, const std::string& args, bool quiet) {
 
 void run_main(const RunOptions& o) {
     ParamSet params = load_case("run", o.case_path);
-    if (o.particles > 0) params.set_integer("specimen.particles", o.particles, "--particles");
-    const int threads = use_threads(o.threads);
-    const std::filesystem::path dir = o.out;
-    start_run_folder(dir, params, "run", threads);
+    if (o.particles_given)
+        params.set_integer("specimen.particles", o.particles, "--particles");
 
-    // 1. The specimen.
+    // The specimen's and the SWRC's parameters, both validated before anything runs.
     ParamSet prep(case_schema("prepare"));
     for (const auto& spec : prep.schema()) {
         if (!params.is_set(spec.key)) continue;
@@ -69,13 +69,6 @@ void run_main(const RunOptions& o) {
     }
     if (!params.is_set("specimen.particles"))
         prep.set_integer("specimen.particles", params.integer("specimen.particles"), "run");
-    io::ensure_directory(dir / "specimen");
-    const PreparedSpecimen specimen = prepare_in_folder(prep, dir / "specimen", threads, o.quiet);
-    if (!specimen.void_ratio_on_target && !o.quiet)
-        std::fprintf(stderr, "run: warning: the specimen missed its target void ratio (see "
-                             "specimen/summary.json)\n");
-
-    // 2. Its pore network and SWRC, with the platens and the lateral surface as boundaries.
     ParamSet sw(lab::swrc_schema());
     for (const auto& spec : sw.schema()) {
         const std::string key = "swrc." + spec.key;
@@ -87,6 +80,30 @@ void run_main(const RunOptions& o) {
         case ParamKind::number: sw.set_number(spec.key, params.number(key), "run.toml"); break;
         }
     }
+    {
+        const lab::SpecimenParams sp = lab::specimen_params(prep);
+        if (!sp.grading_curve.empty())
+            (void)lab::read_grading_curve(sp.grading_curve);
+        (void)lab::swrc_settings(sw);
+    }
+    if (o.check) {
+        std::printf("run: the case is valid (--check: nothing run)\n");
+        return;
+    }
+    if (o.out.empty())
+        throw CLI::RequiredError("--out");
+    const int threads = use_threads(o.threads);
+    const std::filesystem::path dir = o.out;
+    start_run_folder(dir, params, "run", threads);
+
+    // 1. The specimen.
+    io::ensure_directory(dir / "specimen");
+    const PreparedSpecimen specimen = prepare_in_folder(prep, dir / "specimen", threads, o.quiet);
+    if (!specimen.void_ratio_on_target && !o.quiet)
+        std::fprintf(stderr, "run: warning: the specimen missed its target void ratio (see "
+                             "specimen/summary.json)\n");
+
+    // 2. Its pore network and SWRC, with the platens and the lateral surface as boundaries.
     const dem::System& s = specimen.system;
     char cyl[160];
     if (!s.cylinders.empty()) {
@@ -143,13 +160,16 @@ void register_run(CLI::App& app) {
         "run", "The main job: prepare a specimen, extract its pore network, compute its SWRC, plot");
     cmd->add_option("case", o->case_path, "TOML case file (see 'dempnm print-defaults run')")
         ->check(CLI::ExistingFile);
-    cmd->add_option("--particles", o->particles, "number of spheres (default 2000)")
-        ->check(CLI::PositiveNumber);
+    cmd->add_option("--particles", o->particles, "number of spheres (default 2000)");
     cmd->add_option("--threads", o->threads, "OpenMP threads (0 = all cores)")
         ->check(CLI::NonNegativeNumber);
-    cmd->add_option("--out", o->out, "run folder")->required();
+    cmd->add_option("--out", o->out, "run folder (required unless --check)");
     cmd->add_flag("--quiet", o->quiet, "no progress output");
-    cmd->callback([o] { run_main(*o); });
+    cmd->add_flag("--check", o->check, "validate the case and the command line, run nothing");
+    cmd->callback([o, cmd] {
+        o->particles_given = cmd->count("--particles") > 0;
+        run_main(*o);
+    });
 }
 
 } // namespace dempnm::app

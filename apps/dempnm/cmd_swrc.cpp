@@ -18,7 +18,7 @@ struct SwrcOptions {
     std::string case_path, case_option;
     std::string packing, box, cylinder, axis, suctions, entry_pressure, air, water, out;
     bool events = false, imbibition = false, no_trapping = false, include_boundary = false;
-    bool quiet = false;
+    bool quiet = false, check = false;
     double surface_tension = std::numeric_limits<double>::quiet_NaN();
     double contact_angle = std::numeric_limits<double>::quiet_NaN();
     std::int64_t vtk_steps = -1;
@@ -85,6 +85,14 @@ void run_swrc_command(const SwrcOptions& o) {
         throw InputError("swrc: no packing; give --packing FILE.csv or packing.file in the case");
 
     const lab::SwrcSettings settings = lab::swrc_settings(params);
+    if (o.check) { // validate the case, the command line and the packing, run nothing
+        const io::Packing packing = io::read_packing_csv(params.text("packing.file"));
+        std::printf("swrc: the case is valid, %zu spheres (--check: nothing run)\n",
+                    packing.size());
+        return;
+    }
+    if (o.out.empty())
+        throw CLI::RequiredError("--out");
     const int threads = use_threads(o.threads);
     const std::filesystem::path dir = o.out;
     const io::Packing packing = io::read_packing_csv(params.text("packing.file"));
@@ -144,8 +152,10 @@ void register_swrc(CLI::App& app) {
                   "Count the boundary pores in the degree of saturation");
     cmd->add_option("--vtk-steps", o->vtk_steps, "ParaView files for at most N steps (0: none)");
     cmd->add_option("--threads", o->threads, "Threads (0: all cores)");
-    cmd->add_option("--out", o->out, "Run folder")->required();
+    cmd->add_option("--out", o->out, "Run folder (required unless --check)");
     cmd->add_flag("--quiet", o->quiet, "No progress output");
+    cmd->add_flag("--check", o->check,
+                  "Validate the case, the command line and the packing; run nothing");
     cmd->callback([o] { run_swrc_command(*o); });
 }
 

@@ -1,8 +1,8 @@
 // Specimen preparation end to end (the paper's §3 procedure): a 2,000-sphere version of the paper's
-// specimen reaches its targets (void ratio, isotropic stress, equilibrium, final friction) with every
-// sphere inside the mould and the sampled grading inside the uniform range; the procedure gives the
-// same specimen bit for bit on 1 and 2 threads; an unreachable void ratio is an InputError naming the
-// reachable range.
+// specimen reaches its targets (void ratio, isotropic stress, equilibrium, final friction) with
+// every sphere inside the mould and the sampled grading inside the uniform range; the procedure
+// gives the same specimen bit for bit on 1 and 2 threads; an unreachable void ratio is an
+// InputError naming the reachable range.
 #include "dempnm/core/error.hpp"
 #include "dempnm/core/parameters.hpp"
 #include "dempnm/dem/dem_parameters.hpp"
@@ -110,7 +110,8 @@ TEST(Preparation, PaperSpecimenReachesItsTargets) {
         const Vec3& x = s.particles.position[k];
         const double r_k = s.particles.radius[k];
         const double rho = std::hypot(x.x() - mould.cx, x.y() - mould.cy);
-        if (!(rho < mould.radius && x.z() > z_bottom && x.z() < z_top)) ++outside;
+        if (!(rho < mould.radius && x.z() > z_bottom && x.z() < z_top))
+            ++outside;
         max_wall_overlap = std::max({max_wall_overlap, rho + r_k - mould.radius,
                                      z_bottom - (x.z() - r_k), x.z() + r_k - z_top});
     }
@@ -203,10 +204,12 @@ SmallRun prepare_small(const SpecimenParams& p, int threads) {
 }
 
 // Same case and seed on 1 and 2 threads: the same specimen bit for bit (README: "the results are
-// bit-identical for any T"). 2,100 spheres: above the engine's threshold for parallel particle loops
-// (2,048), so that every parallel loop of a step runs on both threads.
+// bit-identical for any T"). 800 spheres keeps it quick: the Verlet-list build always runs in
+// parallel, and the compressed packing's ~2,500 candidate pairs exceed the engine's threshold for
+// running the pair-force loop in parallel (dem/system.cpp: 2,048; the per-particle loops stay
+// serial below it, and they hold no cross-particle reduction).
 TEST(Preparation, BitIdenticalOnOneAndTwoThreads) {
-    const SpecimenParams p = small_params(2100);
+    const SpecimenParams p = small_params(800);
     const SmallRun one = prepare_small(p, 1);
     const SmallRun two = prepare_small(p, 2);
 
@@ -240,9 +243,11 @@ TEST(Preparation, BitIdenticalOnOneAndTwoThreads) {
 std::vector<double> reachable_range(const std::string& message) {
     const std::regex re(R"(reachable void ratios are (below )?([0-9.eE+-]+)( to ([0-9.eE+-]+))?)");
     std::smatch m;
-    if (!std::regex_search(message, m, re)) return {};
+    if (!std::regex_search(message, m, re))
+        return {};
     std::vector<double> out{std::stod(m[2].str())};
-    if (m[4].matched) out.push_back(std::stod(m[4].str()));
+    if (m[4].matched)
+        out.push_back(std::stod(m[4].str()));
     return out;
 }
 

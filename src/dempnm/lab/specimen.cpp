@@ -105,7 +105,8 @@ std::vector<GradingPoint> read_grading_curve(const std::string& path) {
         std::istringstream ss(line);
         GradingPoint g{};
         char comma = 0;
-        if (!(ss >> g.diameter >> comma >> g.percent_passing) || comma != ',')
+        if (!(ss >> g.diameter >> comma >> g.percent_passing) || comma != ',' ||
+            !(ss >> std::ws).eof())
             throw InputError(path + ":" + std::to_string(no) + ": '" + line +
                              "', expected 'diameter_m,percent_passing' numbers");
         curve.push_back(g);

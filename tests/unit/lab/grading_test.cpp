@@ -62,7 +62,7 @@ TEST(UniformGrading, StaysInRangeAndMatchesTheAnalyticMassGrading) {
     // The whole mass grading, not just its quantiles.
     for (double x = 14 * um; x < b; x += 4 * um)
         EXPECT_NEAR(percent_passing(d, x), 100.0 * uniform_mass_cdf(x, a, b), 1.5) << x;
-    EXPECT_EQ(percent_passing(d, b), 100.0);
+    EXPECT_DOUBLE_EQ(percent_passing(d, b), 100.0);
     EXPECT_EQ(percent_passing(d, 0.99 * a), 0.0);
 }
 
@@ -78,7 +78,8 @@ TEST(UniformGrading, SameSeedSameDiameters) {
 TEST(UniformGrading, DegenerateRangeGivesOneSize) {
     Rng rng(1);
     const auto d = sample_uniform_diameters(50, 20 * um, 20 * um, rng);
-    for (double x : d) EXPECT_EQ(x, 20 * um);
+    for (double x : d)
+        EXPECT_EQ(x, 20 * um);
 }
 
 // A silt-like curve (by mass): 0 % at 10 µm, 25 % at 15 µm, 70 % at 25 µm, 100 % at 35 µm.
@@ -128,7 +129,8 @@ TEST(GradingCurve, FlatSegmentHoldsNoMass) {
         {10 * um, 0.0}, {20 * um, 40.0}, {30 * um, 40.0}, {40 * um, 100.0}};
     Rng rng(5);
     const auto d = sample_grading_curve(20000, curve, rng);
-    for (double x : d) EXPECT_FALSE(x > 20.000001 * um && x < 29.999999 * um) << x;
+    for (double x : d)
+        EXPECT_FALSE(x > 20.000001 * um && x < 29.999999 * um) << x;
     EXPECT_NEAR(percent_passing(d, 25 * um), 40.0, 2.0);
 }
 

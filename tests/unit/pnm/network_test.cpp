@@ -1,5 +1,6 @@
 // PoreNetwork extraction: volume closure, maps, boundaries, hidden spheres and bad input.
 #include "dempnm/core/error.hpp"
+#include "dempnm/core/parallel.hpp"
 #include "dempnm/lab/swrc_test_packing.hpp"
 #include "dempnm/pnm/network.hpp"
 
@@ -179,14 +180,20 @@ TEST(PnmNetwork, MapsAreConsistent) {
     }
 }
 
-TEST(PnmNetwork, Deterministic) {
+TEST(PnmNetwork, DeterministicWhateverTheThreadCount) {
     const auto& pk = box_packing();
+    const int threads = thread_count();
+    set_thread_count(1);
     const PoreNetwork a = build_pore_network(pk.centres, pk.radii, pk.specimen);
+    set_thread_count(2);
     const PoreNetwork b = build_pore_network(pk.centres, pk.radii, pk.specimen);
+    set_thread_count(threads);
     EXPECT_EQ(a.pore_vertices, b.pore_vertices);
     EXPECT_EQ(a.pore_volume, b.pore_volume);
     EXPECT_EQ(a.throat_entry_pressure, b.throat_entry_pressure);
     EXPECT_EQ(a.particle_throats, b.particle_throats);
+    EXPECT_EQ(a.throat_msp_radius, b.throat_msp_radius);
+    EXPECT_EQ(a.pore_inscribed_radius, b.pore_inscribed_radius);
 }
 
 TEST(PnmNetwork, HiddenSphereIsCountedAsSolid) {
