@@ -16,6 +16,9 @@
 #   WORKDIR   where the data file, the logs and summary.json go
 #             (default: build/compare_lammps/<packing name>)
 #   PYTHON    python 3               (default: /usr/bin/python3)
+#   LAMMPS_VISCOUS  0 (default): LAMMPS undamped, as specified; f > 0: adds `fix viscous` with
+#             gamma = f x lightest mass / dt (stable for f < 1), which keeps the undamped packing from
+#             springing apart (and so from computing far fewer contacts than ours); see README.md
 #
 # Prints a table and one JSON line (also written to WORKDIR/summary.json). LAMMPS particle-steps
 # per second = atoms x steps / the "Loop time" of the timed run; ours = its JSON
@@ -26,7 +29,7 @@ here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(cd "$here/.." && pwd)"
 
 if [[ $# -lt 1 || $# -gt 3 || "$1" == "-h" || "$1" == "--help" ]]; then
-    sed -n '2,22p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
+    sed -n '2,25p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
     [[ $# -ge 1 && ( "$1" == "-h" || "$1" == "--help" ) ]] && exit 0
     exit 2
 fi
@@ -42,6 +45,7 @@ lmp="${LMP:-lmp}"
 mpirun="${MPIRUN:-mpirun}"
 py="${PYTHON:-/usr/bin/python3}"
 threads_list="${THREADS:-1 2}"
+viscous="${LAMMPS_VISCOUS:-0}"
 mpiflags="${MPIRUN_FLAGS:---bind-to none}"
 [[ "$(id -u)" == 0 ]] && mpiflags="--allow-run-as-root $mpiflags"
 mpiflags="--oversubscribe $mpiflags"
@@ -68,7 +72,7 @@ run_ours() { # threads rep
 run_lammps() { # threads rep dt
     OMP_NUM_THREADS=1 "$mpirun" $mpiflags -np "$1" "$lmp" -in "$input" -nocite -echo none \
         -var data "$wd/$name.data" -var kn "$kn" -var dt "$3" -var steps "$steps" \
-        -var skin "$skin" -log "$wd/lammps_t$1_r$2.log" -screen none
+        -var skin "$skin" -var viscous "$viscous" -log "$wd/lammps_t$1_r$2.log" -screen none
 }
 
 # Our timestep (automatic) is read from our first run and given to LAMMPS.
@@ -87,9 +91,9 @@ for t in $threads_list; do
     done
 done
 
-"$py" - "$wd" "$packing" "$steps" "$repeats" "$dt" "$threads_list" <<'EOF'
+"$py" - "$wd" "$packing" "$steps" "$repeats" "$dt" "$threads_list" "$viscous" <<'EOF'
 import json, re, statistics, sys
-wd, packing, steps, repeats, dt, threads_list = sys.argv[1:7]
+wd, packing, steps, repeats, dt, threads_list, viscous = sys.argv[1:8]
 steps, repeats, dt = int(steps), int(repeats), float(dt)
 pk = json.load(open(f"{wd}/packing.json"))
 
@@ -151,8 +155,17 @@ for r in rows:
         if r["lammps_contacts_per_particle"] is not None else "-"
     print(f"{r['threads']:>7}  {r['dempnm_psps_median']:>19.4g}  {r['lammps_psps_median']:>19.4g}  "
           f"{r['ratio_dempnm_over_lammps']:>11.3f}  {z:>13}")
+if float(viscous) > 0:
+    print(f"LAMMPS with fix viscous, gamma = {viscous} x lightest mass / dt (not like-for-like damping)")
+for r in rows:
+    zo, zl = r["dempnm_contacts_per_particle"], r["lammps_contacts_per_particle"]
+    if zl is not None and zo > 0 and abs(zl - zo) > 0.25 * zo:
+        print(f"WARNING: at {r['threads']} thread(s) the runs end with {zo:.2f} (ours) and {zl:.2f} "
+              "(LAMMPS) contacts per particle: the codes did different amounts of contact work, "
+              "so the ratio is not like-for-like (fewer STEPS, or LAMMPS_VISCOUS, see README.md)")
 summary = {"benchmark": "dem_vs_lammps", "packing": packing, "particles": n, "steps": steps,
            "repeats": repeats, "timestep_s": dt, "lammps_kn": pk["kn_mean"], "skin": pk["skin"],
+           "lammps_viscous": float(viscous),
            "results": rows}
 line = json.dumps(summary)
 open(f"{wd}/summary.json", "w").write(line + "\n")

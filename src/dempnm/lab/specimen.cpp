@@ -389,10 +389,32 @@ class Preparation {
         }
     }
 
+    /// The void ratio once the contact stiffness is restored for the final relaxation. The
+    /// contacts store the elastic energy W = ½ Σ kn δ², and a linear-elastic packing under the
+    /// mean stress p holds W = ½ p ΔV (Clapeyron), so its elastic volumetric strain is
+    /// ε_v = Σ kn δ² / (p V); restoring the stiffness shrinks the overlaps by the factor
+    /// stiffness_scale and the specimen swells by ε_v (1 − stiffness_scale). At 1 % stiffness and
+    /// 80 kPa (overlaps ~1e-3 of a radius) that is Δe ≈ 0.002 for the paper's grading.
+    double restored_void_ratio() const {
+        double energy2 = 0.0; // 2 W = Σ kn δ²
+        for (std::size_t c = 0; c < s_.pairs.size(); ++c) {
+            const double overlap = s_.pairs.overlap[c];
+            if (overlap > 0.0)
+                energy2 += s_.pairs.normal_stiffness[c] * overlap * overlap;
+        }
+        const double p = (last_.axial_stress + 2.0 * last_.radial_stress) / 3.0;
+        if (!(p > 0.0) || !(last_.volume > 0.0))
+            return last_.void_ratio;
+        const double strain = energy2 / (p * last_.volume) * (1.0 - p_.stiffness_scale);
+        return (1.0 + last_.void_ratio) * (1.0 + strain) - 1.0;
+    }
+
     void compress() {
         const std::int64_t start = s_.step_count;
         const double e_target = p_.target_void_ratio;
-        const double tol = p_.void_ratio_tolerance;
+        // Aim at half the tolerance: the final relaxation (full stiffness, final friction) still
+        // moves the void ratio a little.
+        const double tol = 0.5 * p_.void_ratio_tolerance;
         std::vector<double> ladder = {0.3, 0.2, 0.12, 0.08, 0.05, 0.03, 0.015, 0.0};
         // Rungs above the final friction make no sense (the final state could not hold them).
         ladder.erase(std::remove_if(ladder.begin(), ladder.end(),
@@ -408,7 +430,7 @@ class Preparation {
             const double f0 = 0.1 + 0.8 * static_cast<double>(k) / static_cast<double>(ladder.size());
             const double f1 = 0.1 + 0.8 * static_cast<double>(k + 1) / static_cast<double>(ladder.size());
             equilibrate("compression", mu, 2e-2, f0, f1);
-            double e = last_.void_ratio;
+            double e = restored_void_ratio();
             report_.friction_ladder.emplace_back(mu, e);
             if (k == 0) report_.loosest_void_ratio = e;
             if (e_target <= 0.0) {
@@ -431,7 +453,7 @@ class Preparation {
                     s_ = before;
                     mu = 0.5 * (lo + hi);
                     equilibrate("compression", mu, 2e-2, f0, f1);
-                    e = last_.void_ratio;
+                    e = restored_void_ratio();
                     report_.friction_ladder.emplace_back(mu, e);
                     if (std::abs(e - e_target) < std::abs(best_e - e_target)) {
                         best = s_;

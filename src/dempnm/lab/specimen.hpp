@@ -35,10 +35,12 @@ struct SpecimenParams {
     double final_unbalanced_force_ratio = 1e-3;
     double final_friction = 0.5;
     /// Contact stiffnesses (particle E* and wall kn) are multiplied by this during settling and
-    /// compression and restored for the final relaxation. At 80 kPa the overlaps stay below
-    /// 1e-4 of a radius even at 1 % stiffness, so the packing's geometry is unchanged, while the
-    /// timestep grows by 1/sqrt(scale) (the rearrangements are governed by the inertial time
-    /// d·sqrt(ρ/p), not by the contact stiffness).
+    /// compression and restored for the final relaxation. At 80 kPa and 1 % stiffness the
+    /// overlaps are ~1e-3 of a radius, so the fabric is unchanged but the specimen swells when the
+    /// stiffness is restored (Δe ≈ 0.002): the compression aims at the void ratio the specimen
+    /// will have after restoring (estimated from the contacts' elastic energy). The timestep grows
+    /// by 1/sqrt(scale) (the rearrangements are governed by the inertial time d·sqrt(ρ/p), not by
+    /// the contact stiffness).
     double stiffness_scale = 0.01;
     double max_strain_rate = 2000.0;         ///< cap on the servo walls' strain rate [1/s]
     std::int64_t max_steps = 20000000;       ///< for the whole preparation
@@ -84,7 +86,8 @@ struct PreparationReport {
     std::int64_t steps = 0;
     std::int64_t settle_steps = 0, compression_steps = 0, relax_steps = 0;
     double seconds = 0;
-    std::vector<std::pair<double, double>> friction_ladder; ///< (μ, e at equilibrium)
+    /// (μ, e at equilibrium, as it will be with the contact stiffness restored)
+    std::vector<std::pair<double, double>> friction_ladder;
 };
 
 /// Called every chunk of steps with the stage name and the current measures; `fraction` is an
