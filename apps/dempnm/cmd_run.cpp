@@ -23,6 +23,30 @@ bool run_sets(const std::string& key) {
            key == "specimen.axis";
 }
 
+/// Copy into `to` every key of its schema that the user set in `from` under `prefix` + key,
+/// except the SWRC keys the run sets itself.
+void copy_user_settings(const ParamSet& from, const std::string& prefix, ParamSet& to) {
+    for (const auto& spec : to.schema()) {
+        const std::string key = prefix + spec.key;
+        if ((!prefix.empty() && run_sets(spec.key)) || !from.is_set(key))
+            continue;
+        switch (spec.kind) {
+        case ParamKind::text:
+            to.set_text(spec.key, from.text(key), "run.toml");
+            break;
+        case ParamKind::boolean:
+            to.set_flag(spec.key, from.flag(key), "run.toml");
+            break;
+        case ParamKind::integer:
+            to.set_integer(spec.key, from.integer(key), "run.toml");
+            break;
+        case ParamKind::number:
+            to.set_number(spec.key, from.number(key), "run.toml");
+            break;
+        }
+    }
+}
+
 struct RunOptions {
     std::string case_path;
     std::int64_t particles = 0;
@@ -37,10 +61,12 @@ struct RunOptions {
 /// library is reported, not fatal: the CSV files are the results.
 void plot(const std::string& script, const std::string& args, bool quiet) {
     const std::filesystem::path py = "/usr/bin/python3";
-    const std::filesystem::path tool = std::filesystem::path(DEMPNM_SOURCE_DIR) / "tools/plot" / script;
+    const std::filesystem::path tool =
+        std::filesystem::path(DEMPNM_SOURCE_DIR) / "tools/plot" / script;
     if (!std::filesystem::exists(py) || !std::filesystem::exists(tool)) {
-        if (!quiet) std::fprintf(stderr, "run: plot %s skipped (no %s)\n", script.c_str(),
-                                 std::filesystem::exists(py) ? tool.c_str() : py.c_str());
+        if (!quiet)
+            std::fprintf(stderr, "run: plot %s skipped (no %s)\n", script.c_str(),
+                         std::filesystem::exists(py) ? tool.c_str() : py.c_str());
         return;
     }
     const std::string cmd = py.string() + " " + tool.string() + " " + args;
@@ -56,30 +82,11 @@ void run_main(const RunOptions& o) {
 
     // The specimen's and the SWRC's parameters, both validated before anything runs.
     ParamSet prep(case_schema("prepare"));
-    for (const auto& spec : prep.schema()) {
-        if (!params.is_set(spec.key)) continue;
-        switch (spec.kind) {
-        case ParamKind::text: prep.set_text(spec.key, params.text(spec.key), "run.toml"); break;
-        case ParamKind::boolean: prep.set_flag(spec.key, params.flag(spec.key), "run.toml"); break;
-        case ParamKind::integer:
-            prep.set_integer(spec.key, params.integer(spec.key), "run.toml");
-            break;
-        case ParamKind::number: prep.set_number(spec.key, params.number(spec.key), "run.toml"); break;
-        }
-    }
+    copy_user_settings(params, "", prep);
     if (!params.is_set("specimen.particles"))
         prep.set_integer("specimen.particles", params.integer("specimen.particles"), "run");
     ParamSet sw(lab::swrc_schema());
-    for (const auto& spec : sw.schema()) {
-        const std::string key = "swrc." + spec.key;
-        if (run_sets(spec.key) || !params.is_set(key)) continue;
-        switch (spec.kind) {
-        case ParamKind::text: sw.set_text(spec.key, params.text(key), "run.toml"); break;
-        case ParamKind::boolean: sw.set_flag(spec.key, params.flag(key), "run.toml"); break;
-        case ParamKind::integer: sw.set_integer(spec.key, params.integer(key), "run.toml"); break;
-        case ParamKind::number: sw.set_number(spec.key, params.number(key), "run.toml"); break;
-        }
-    }
+    copy_user_settings(params, "swrc.", sw);
     {
         const lab::SpecimenParams sp = lab::specimen_params(prep);
         if (!sp.grading_curve.empty())
@@ -112,9 +119,9 @@ void run_main(const RunOptions& o) {
                       s.planes[1].point.z());
         sw.set_text("specimen.cylinder", cyl, "run");
     } else {
-        std::snprintf(cyl, sizeof cyl, "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g",
-                      s.planes[2].point.x(), s.planes[4].point.y(), s.planes[0].point.z(),
-                      s.planes[3].point.x(), s.planes[5].point.y(), s.planes[1].point.z());
+        std::snprintf(cyl, sizeof cyl, "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g", s.planes[2].point.x(),
+                      s.planes[4].point.y(), s.planes[0].point.z(), s.planes[3].point.x(),
+                      s.planes[5].point.y(), s.planes[1].point.z());
         sw.set_text("specimen.box", cyl, "run");
     }
     sw.set_text("specimen.axis", "z", "run");
@@ -133,11 +140,13 @@ void run_main(const RunOptions& o) {
     // 3. Plots.
     io::ensure_directory(dir / "plots");
     plot("plot_preparation.py",
-         (dir / "specimen/curves/preparation.csv").string() + " " + (dir / "plots/preparation.png").string(),
+         (dir / "specimen/curves/preparation.csv").string() + " " +
+             (dir / "plots/preparation.png").string(),
          o.quiet);
-    plot("plot_swrc.py", (dir / "swrc/swrc.csv").string() + " -o " + (dir / "plots/swrc.png").string(),
-         o.quiet);
-    if (!o.quiet) std::fprintf(stderr, "run: results in %s\n", dir.c_str());
+    plot("plot_swrc.py",
+         (dir / "swrc/swrc.csv").string() + " -o " + (dir / "plots/swrc.png").string(), o.quiet);
+    if (!o.quiet)
+        std::fprintf(stderr, "run: results in %s\n", dir.c_str());
 }
 
 } // namespace
@@ -145,9 +154,11 @@ void run_main(const RunOptions& o) {
 std::vector<ParamSpec> run_schema() {
     std::vector<ParamSpec> out = case_schema("prepare");
     for (auto& spec : out)
-        if (spec.key == "specimen.particles") spec.default_number = 2000; // a demonstration size
+        if (spec.key == "specimen.particles")
+            spec.default_number = 2000; // a demonstration size
     for (auto spec : lab::swrc_schema()) {
-        if (run_sets(spec.key)) continue;
+        if (run_sets(spec.key))
+            continue;
         spec.key = "swrc." + spec.key;
         out.push_back(spec);
     }
@@ -157,7 +168,8 @@ std::vector<ParamSpec> run_schema() {
 void register_run(CLI::App& app) {
     auto o = std::make_shared<RunOptions>();
     auto* cmd = app.add_subcommand(
-        "run", "The main job: prepare a specimen, extract its pore network, compute its SWRC, plot");
+        "run",
+        "The main job: prepare a specimen, extract its pore network, compute its SWRC, plot");
     cmd->add_option("case", o->case_path, "TOML case file (see 'dempnm print-defaults run')")
         ->check(CLI::ExistingFile);
     cmd->add_option("--particles", o->particles, "number of spheres (default 2000)");
