@@ -5,6 +5,9 @@ target_link_libraries(dempnm_core PUBLIC Eigen3::Eigen fmt::fmt OpenMP::OpenMP_C
 
 dempnm_add_layer(dempnm_dem dem)
 target_link_libraries(dempnm_dem PUBLIC dempnm_core)
+# The kernels are vectorised; without contraction to FMA a pair's arithmetic is the same in a
+# vector lane and in the scalar remainder loop, so results do not depend on the thread count.
+target_compile_options(dempnm_dem PRIVATE -ffp-contract=off -fno-math-errno)
 
 # pnm knows nothing of forces: it links core only. CGAL is included by triangulation.cpp alone.
 dempnm_add_layer(dempnm_pnm pnm)

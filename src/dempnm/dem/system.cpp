@@ -428,86 +428,172 @@ void System::compute_wall_forces() {
 }
 
 void System::compute_pair_forces() {
-    const auto& pos = particles.position;
-    const auto& vel = particles.velocity;
-    const auto& omg = particles.angular_velocity;
-    const auto& rad = particles.radius;
+    // The linear law of contact_law.hpp written branch-free on raw arrays so that the compiler
+    // vectorises it (gathers of the two particles, masks for contact / rotation / sliding). Every
+    // pair follows the same arithmetic whatever lane or thread computes it (this file is built
+    // with -ffp-contract=off), so the results do not depend on the thread count. Pairs that are
+    // not in contact get zero force, moment arm, overlap and shear spring.
+    const double* pos = particles.position.data()->data();
+    const double* vel = particles.velocity.data()->data();
+    const double* omg = particles.angular_velocity.data()->data();
+    const double* rad = particles.radius.data();
     const double mu = contact.friction;
     const double inv_ratio = 1.0 / contact.stiffness_ratio;
     const double h = dt;
     const std::size_t np = pairs.size();
     const Index* pi = pairs.i.data();
     const Index* pj = pairs.j.data();
-#pragma omp parallel for schedule(static) if (np > parallel_threshold)
+    const double* kn_of = pairs.normal_stiffness.data();
+    double* shear = pairs.shear.data()->data();
+    double* force = pairs.force.data()->data();
+    double* arm = pairs.moment_arm.data()->data();
+    double* ovl = pairs.overlap.data();
+#pragma omp parallel for simd schedule(simd : static) if (np > parallel_threshold)
     for (std::size_t k = 0; k < np; ++k) {
-        const std::size_t a = static_cast<std::size_t>(pi[k]);
-        const std::size_t b = static_cast<std::size_t>(pj[k]);
-        const Vec3 d = pos[b] - pos[a];
-        const double rs = rad[a] + rad[b];
-        const double d2 = d.squaredNorm();
-        if (d2 >= rs * rs) {
-            // Reset a pair that was in contact, or that a hook loaded, last step.
-            if (pairs.overlap[k] != 0.0 || pairs.force[k].squaredNorm() != 0.0) {
-                pairs.overlap[k] = 0.0;
-                pairs.shear[k].setZero();
-                pairs.force[k].setZero();
-                pairs.moment_arm[k].setZero();
-            }
-            continue;
-        }
+        // 32-bit indices: the gathers of the vector loop take them directly.
+        const Index a = 3 * pi[k];
+        const Index b = 3 * pj[k];
+        const double ra = rad[pi[k]], rb = rad[pj[k]];
+        const double dx = pos[b] - pos[a], dy = pos[b + 1] - pos[a + 1], dz = pos[b + 2] - pos[a + 2];
+        const double rs = ra + rb;
+        const double d2 = dx * dx + dy * dy + dz * dz;
+        const bool touch = d2 < rs * rs;
         const double dist = std::sqrt(d2);
-        const Vec3 n = d * (1.0 / dist);
-        const double kn = pairs.normal_stiffness[k];
-        const Vec3 vrel = (vel[b] - vel[a]) - (rad[a] * omg[a] + rad[b] * omg[b]).cross(n);
-        const ContactForce f =
-            linear_contact_force(kn, kn * inv_ratio, mu, n, rs - dist, vrel, h, pairs.shear[k]);
-        pairs.shear[k] = f.shear;
-        pairs.force[k] = f.force;
-        pairs.moment_arm[k] = n.cross(f.shear);
-        pairs.overlap[k] = rs - dist;
+        const double inv = 1.0 / dist;
+        const double nx = dx * inv, ny = dy * inv, nz = dz * inv;
+        const double overlap = rs - dist;
+        const double kn = kn_of[k];
+        // Relative velocity of the contact point: v_b − v_a − (r_a ω_a + r_b ω_b) × n.
+        const double wx = ra * omg[a] + rb * omg[b];
+        const double wy = ra * omg[a + 1] + rb * omg[b + 1];
+        const double wz = ra * omg[a + 2] + rb * omg[b + 2];
+        const double vx = (vel[b] - vel[a]) - (wy * nz - wz * ny);
+        const double vy = (vel[b + 1] - vel[a + 1]) - (wz * nx - wx * nz);
+        const double vz = (vel[b + 2] - vel[a + 2]) - (wx * ny - wy * nx);
+        // Rotate the stored spring into the tangent plane, keeping its magnitude.
+        const std::size_t q = 3 * k;
+        const double sx0 = shear[q], sy0 = shear[q + 1], sz0 = shear[q + 2];
+        const double sn = sx0 * nx + sy0 * ny + sz0 * nz;
+        double sx = sx0 - sn * nx, sy = sy0 - sn * ny, sz = sz0 - sn * nz;
+        const double old2 = sx0 * sx0 + sy0 * sy0 + sz0 * sz0;
+        const double new2 = sx * sx + sy * sy + sz * sz;
+        const bool turn = new2 > 0.0 && old2 - new2 > 1e-15 * old2;
+        const double keep_all = std::sqrt(old2 / (new2 > 0.0 ? new2 : 1.0));
+        const double keep = turn ? keep_all : 1.0;
+        sx *= keep;
+        sy *= keep;
+        sz *= keep;
+        // Increment by ks·v_t·dt, then cap at μ·Fn.
+        const double vn = vx * nx + vy * ny + vz * nz;
+        const double ksh = (kn * inv_ratio) * h;
+        sx += ksh * (vx - vn * nx);
+        sy += ksh * (vy - vn * ny);
+        sz += ksh * (vz - vn * nz);
+        const double fn = kn * overlap;
+        const double cap = mu * fn;
+        const double fs2 = sx * sx + sy * sy + sz * sz;
+        const double slip_all = cap / std::sqrt(fs2 > 0.0 ? fs2 : 1.0);
+        const double slip = fs2 > cap * cap ? slip_all : 1.0;
+        sx *= slip;
+        sy *= slip;
+        sz *= slip;
+        shear[q] = touch ? sx : 0.0;
+        shear[q + 1] = touch ? sy : 0.0;
+        shear[q + 2] = touch ? sz : 0.0;
+        force[q] = touch ? sx - fn * nx : 0.0;
+        force[q + 1] = touch ? sy - fn * ny : 0.0;
+        force[q + 2] = touch ? sz - fn * nz : 0.0;
+        arm[q] = touch ? ny * sz - nz * sy : 0.0;
+        arm[q + 1] = touch ? nz * sx - nx * sz : 0.0;
+        arm[q + 2] = touch ? nx * sy - ny * sx : 0.0;
+        ovl[k] = touch ? overlap : 0.0;
     }
 }
 
 void System::integrate() {
+    // Per particle: sum the pair forces in a fixed order (external, pairs where it is first in
+    // ascending pair order, pairs where it is second in ascending pair order), then the damped
+    // leap-frog update. Plain scalars in registers: each array element is read and written once.
     const std::size_t n = particles.size();
-    auto& pos = particles.position;
-    auto& vel = particles.velocity;
-    auto& omg = particles.angular_velocity;
-    const auto& rad = particles.radius;
+    double* pos = particles.position.data()->data();
+    double* vel = particles.velocity.data()->data();
+    double* omg = particles.angular_velocity.data()->data();
+    double* out_f = particles.force.data()->data();
+    double* out_t = particles.torque.data()->data();
+    double* ext_f = ext_force_.data()->data();
+    double* ext_t = ext_torque_.data()->data();
+    const double* built = position_at_build.data()->data();
+    const double* pf = pairs.force.data()->data();
+    const double* pa = pairs.moment_arm.data()->data();
+    const Index* first = pairs.first_begin.data();
+    const Index* second = pairs.second_begin.data();
+    const Index* second_k = pairs.second_pairs.data();
+    const double* rad = particles.radius.data();
+    const double* mass = particles.mass.data();
+    const double* inertia = particles.inertia.data();
+    const std::uint8_t* fixed = particles.fixed.data();
     const double alpha = integrator.local_damping;
     const double scale = integrator.density_scale;
-    const Vec3 g = integrator.gravity;
+    const double gx = integrator.gravity.x(), gy = integrator.gravity.y(), gz = integrator.gravity.z();
     const double h = dt;
     double max_d2 = 0.0;
 #pragma omp parallel for schedule(static) if (n > parallel_threshold) reduction(max : max_d2)
     for (std::size_t p = 0; p < n; ++p) {
-        Vec3 f = ext_force_[p];
-        Vec3 arm = Vec3::Zero();
-        for (Index k = pairs.first_begin[p]; k < pairs.first_begin[p + 1]; ++k) {
-            f += pairs.force[static_cast<std::size_t>(k)];
-            arm += pairs.moment_arm[static_cast<std::size_t>(k)];
+        const std::size_t o = 3 * p;
+        double fx = ext_f[o], fy = ext_f[o + 1], fz = ext_f[o + 2];
+        double ax = 0.0, ay = 0.0, az = 0.0;
+        for (Index k = first[p]; k < first[p + 1]; ++k) {
+            const std::size_t q = 3 * static_cast<std::size_t>(k);
+            fx += pf[q];
+            fy += pf[q + 1];
+            fz += pf[q + 2];
+            ax += pa[q];
+            ay += pa[q + 1];
+            az += pa[q + 2];
         }
-        for (Index q = pairs.second_begin[p]; q < pairs.second_begin[p + 1]; ++q) {
-            const std::size_t k = static_cast<std::size_t>(pairs.second_pairs[static_cast<std::size_t>(q)]);
-            f -= pairs.force[k];
-            arm += pairs.moment_arm[k];
+        for (Index m = second[p]; m < second[p + 1]; ++m) {
+            const std::size_t q = 3 * static_cast<std::size_t>(second_k[m]);
+            fx -= pf[q];
+            fy -= pf[q + 1];
+            fz -= pf[q + 2];
+            ax += pa[q];
+            ay += pa[q + 1];
+            az += pa[q + 2];
         }
-        f += particles.mass[p] * g;
-        const Vec3 t = ext_torque_[p] + rad[p] * arm;
-        particles.force[p] = f;
-        particles.torque[p] = t;
-        ext_force_[p].setZero();
-        ext_torque_[p].setZero();
-        if (!particles.fixed[p]) {
-            const double inv_m = 1.0 / (particles.mass[p] * scale);
-            const double inv_i = 1.0 / (particles.inertia[p] * scale);
-            for (int c = 0; c < 3; ++c) {
-                vel[p][c] += h * inv_m * damped(f[c], vel[p][c], alpha);
-                omg[p][c] += h * inv_i * damped(t[c], omg[p][c], alpha);
-            }
+        const double m = mass[p];
+        fx += m * gx;
+        fy += m * gy;
+        fz += m * gz;
+        const double r = rad[p];
+        const double tx = ext_t[o] + r * ax, ty = ext_t[o + 1] + r * ay, tz = ext_t[o + 2] + r * az;
+        out_f[o] = fx;
+        out_f[o + 1] = fy;
+        out_f[o + 2] = fz;
+        out_t[o] = tx;
+        out_t[o + 1] = ty;
+        out_t[o + 2] = tz;
+        ext_f[o] = ext_f[o + 1] = ext_f[o + 2] = 0.0;
+        ext_t[o] = ext_t[o + 1] = ext_t[o + 2] = 0.0;
+        double vx = vel[o], vy = vel[o + 1], vz = vel[o + 2];
+        if (!fixed[p]) {
+            const double hm = h / (m * scale);
+            const double hi = h / (inertia[p] * scale);
+            vx += hm * damped(fx, vx, alpha);
+            vy += hm * damped(fy, vy, alpha);
+            vz += hm * damped(fz, vz, alpha);
+            vel[o] = vx;
+            vel[o + 1] = vy;
+            vel[o + 2] = vz;
+            omg[o] += hi * damped(tx, omg[o], alpha);
+            omg[o + 1] += hi * damped(ty, omg[o + 1], alpha);
+            omg[o + 2] += hi * damped(tz, omg[o + 2], alpha);
         }
-        pos[p] += h * vel[p];
-        max_d2 = std::max(max_d2, (pos[p] - position_at_build[p]).squaredNorm());
+        const double x = pos[o] + h * vx, y = pos[o + 1] + h * vy, z = pos[o + 2] + h * vz;
+        pos[o] = x;
+        pos[o + 1] = y;
+        pos[o + 2] = z;
+        const double ex = x - built[o], ey = y - built[o + 1], ez = z - built[o + 2];
+        max_d2 = std::max(max_d2, ex * ex + ey * ey + ez * ez);
     }
     max_displacement2_ = max_d2;
 }
