@@ -10,10 +10,6 @@
 namespace dempnm::dem {
 namespace {
 
-// Loops shorter than this run on one thread: a parallel region costs microseconds on an idle
-// machine and far more on a loaded one. The results do not depend on it (no reductions).
-constexpr std::size_t parallel_threshold = 2048;
-
 // Local (Cundall) damping of one component: F − α|F| sign(v)  (model-brief §4.3; sign(0) = 0).
 // Branchless: the sign of v is rarely predictable.
 inline double damped(double f, double v, double alpha) {
@@ -117,6 +113,7 @@ void System::rebuild_neighbours() {
                                  " has a non-finite position at step " +
                                  std::to_string(step_count));
     const double sk = skin();
+    skin_cache_ = sk;
     Grid grid = make_grid(particles, sk);
     std::vector<int> cell_of;
     std::vector<Index> cell_begin, cell_particles;
@@ -234,7 +231,7 @@ void System::rebuild_neighbours() {
     pl.moment_arm.assign(np, Vec3::Zero());
     pl.overlap.assign(np, 0.0);
     pl.normal_stiffness.resize(np);
-#pragma omp parallel for schedule(static) if (n > parallel_threshold)
+#pragma omp parallel for schedule(static) if (n > neighbours.parallel_min_items)
     for (std::size_t a = 0; a < n; ++a) {
         Index q = old_begin[a];
         const Index qend = old_begin[a + 1];
@@ -287,9 +284,10 @@ void System::rebuild_neighbours() {
     list_valid = true;
 }
 
-bool System::needs_rebuild() const {
+bool System::needs_rebuild() {
     if (!list_valid || position_at_build.size() != particles.size()) return true;
-    const double sk = skin();
+    if (!(skin_cache_ > 0.0)) skin_cache_ = skin(); // radii and skin do not change between builds
+    const double sk = skin_cache_;
     const double d = std::sqrt(max_displacement2_);
     if (2.0 * d > sk) return true;
     double wall = 0.0;
@@ -380,15 +378,42 @@ void System::compute_wall_forces() {
         ext_force_[p] += f.force;
         ext_torque_[p] += rad[p] * n.cross(f.shear);
     };
-    for (auto& w : planes) {
-        auto& wc = w.contacts;
-        const Vec3 n = -w.normal; // from the particle towards the wall
-#pragma omp parallel for schedule(static) if (wc.particle.size() > parallel_threshold)
-        for (std::size_t c = 0; c < wc.particle.size(); ++c) {
-            const std::size_t p = static_cast<std::size_t>(wc.particle[c]);
-            const double overlap = rad[p] - (pos[p] - w.point).dot(w.normal);
-            contact_one(wc, c, n, overlap, w.velocity);
+    // All walls in one parallel region: a wall's candidates are distinct particles, so the
+    // threads share each wall's list; the barrier after each wall keeps two walls from writing
+    // to one corner particle at once.
+    std::size_t candidates = 0;
+    for (const auto& w : planes) candidates += w.contacts.particle.size();
+    for (const auto& c : cylinders) candidates += c.contacts.particle.size();
+#pragma omp parallel if (candidates > neighbours.parallel_min_items / 4)
+    {
+        for (auto& w : planes) {
+            auto& wc = w.contacts;
+            const Vec3 n = -w.normal; // from the particle towards the wall
+            const std::size_t m = wc.particle.size();
+#pragma omp for schedule(static)
+            for (std::size_t c = 0; c < m; ++c) {
+                const std::size_t p = static_cast<std::size_t>(wc.particle[c]);
+                const double overlap = rad[p] - (pos[p] - w.point).dot(w.normal);
+                contact_one(wc, c, n, overlap, w.velocity);
+            }
         }
+        for (auto& cy : cylinders) {
+            auto& wc = cy.contacts;
+            const std::size_t m = wc.particle.size();
+#pragma omp for schedule(static)
+            for (std::size_t c = 0; c < m; ++c) {
+                const std::size_t p = static_cast<std::size_t>(wc.particle[c]);
+                const Vec3 radial(pos[p].x() - cy.cx, pos[p].y() - cy.cy, 0.0);
+                const double rho = radial.norm();
+                const Vec3 n = rho > 0.0 ? Vec3(radial / rho) : Vec3(Vec3::UnitX());
+                const double overlap = rho + rad[p] - cy.radius;
+                contact_one(wc, c, n, overlap, cy.radial_velocity * n);
+            }
+        }
+    }
+    // Resultants, in candidate order.
+    for (auto& w : planes) {
+        const auto& wc = w.contacts;
         Vec3 total = Vec3::Zero();
         double fn = 0.0;
         int count = 0;
@@ -404,16 +429,7 @@ void System::compute_wall_forces() {
         w.stiffness = kn * count;
     }
     for (auto& cy : cylinders) {
-        auto& wc = cy.contacts;
-#pragma omp parallel for schedule(static) if (wc.particle.size() > parallel_threshold)
-        for (std::size_t c = 0; c < wc.particle.size(); ++c) {
-            const std::size_t p = static_cast<std::size_t>(wc.particle[c]);
-            const Vec3 radial(pos[p].x() - cy.cx, pos[p].y() - cy.cy, 0.0);
-            const double rho = radial.norm();
-            const Vec3 n = rho > 0.0 ? Vec3(radial / rho) : Vec3(Vec3::UnitX());
-            const double overlap = rho + rad[p] - cy.radius;
-            contact_one(wc, c, n, overlap, cy.radial_velocity * n);
-        }
+        const auto& wc = cy.contacts;
         double fn = 0.0;
         int count = 0;
         for (std::size_t c = 0; c < wc.particle.size(); ++c) {
@@ -448,7 +464,7 @@ void System::compute_pair_forces() {
     double* force = pairs.force.data()->data();
     double* arm = pairs.moment_arm.data()->data();
     double* ovl = pairs.overlap.data();
-#pragma omp parallel for simd schedule(simd : static) if (np > parallel_threshold)
+#pragma omp parallel for simd schedule(simd : static) if (np > neighbours.parallel_min_items)
     for (std::size_t k = 0; k < np; ++k) {
         // 32-bit indices: the gathers of the vector loop take them directly.
         const Index a = 3 * pi[k];
@@ -537,7 +553,7 @@ void System::integrate() {
     const double gx = integrator.gravity.x(), gy = integrator.gravity.y(), gz = integrator.gravity.z();
     const double h = dt;
     double max_d2 = 0.0;
-#pragma omp parallel for schedule(static) if (n > parallel_threshold) reduction(max : max_d2)
+#pragma omp parallel for schedule(static) if (n > neighbours.parallel_min_items) reduction(max : max_d2)
     for (std::size_t p = 0; p < n; ++p) {
         const std::size_t o = 3 * p;
         double fx = ext_f[o], fy = ext_f[o + 1], fz = ext_f[o + 2];

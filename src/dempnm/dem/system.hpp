@@ -25,6 +25,10 @@ struct IntegratorParams {
 struct NeighbourParams {
     double skin = 0.0;        ///< Verlet skin [m]; 0: 0.3 × the smallest radius
     int resort_interval = 20; ///< re-sort particles in space every this many list rebuilds
+    /// Loops over fewer items than this (particles, pairs; a quarter of it for wall candidates) run
+    /// on one thread: a parallel region costs microseconds on an idle machine and far more on a
+    /// loaded one. A tuning knob, not state: results do not depend on it, so checkpoints skip it.
+    std::size_t parallel_min_items = 2048;
 };
 
 class System {
@@ -68,10 +72,11 @@ class System {
     void compute_pair_forces();
     void integrate();
     void update_walls();
-    bool needs_rebuild() const;
+    bool needs_rebuild();
     std::vector<ForceHook*> hooks_;
     std::vector<Vec3> ext_force_, ext_torque_; ///< wall and hook forces of the current step
     double max_displacement2_ = 0.0; ///< max |x − x_build|² after the last step
+    double skin_cache_ = 0.0;        ///< skin() of the last build (0: not known yet)
 
   public:
     /// Largest displacement since the last Verlet build squared [m²] (checkpointed).

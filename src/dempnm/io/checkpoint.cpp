@@ -30,11 +30,13 @@ static_assert(sizeof(dem::WallContactParams) == 24,
               "WallContactParams changed: update io/checkpoint.cpp");
 static_assert(sizeof(dem::IntegratorParams) == 64,
               "IntegratorParams changed: update io/checkpoint.cpp");
-static_assert(sizeof(dem::NeighbourParams) == 16,
+// NeighbourParams::parallel_min_items is a tuning knob that does not change results: not saved.
+static_assert(sizeof(dem::NeighbourParams) == 24,
               "NeighbourParams changed: update io/checkpoint.cpp");
-// System also holds private members (hooks, per-step scratch, max_displacement2_): a new one must
+// System also holds private members (hooks, per-step scratch, max_displacement2_, the skin cache
+// recomputed from the radii when zero): a new one must
 // either be saved here or be scratch that is rebuilt or zero between steps.
-static_assert(sizeof(dem::System) == 800, "System changed: update io/checkpoint.cpp");
+static_assert(sizeof(dem::System) == 816, "System changed: update io/checkpoint.cpp");
 #endif
 
 constexpr std::array<char, 8> magic = {'D', 'E', 'M', 'P', 'N', 'M', 'C', 'K'};
