@@ -27,6 +27,7 @@ struct BenchDemOptions {
     std::int64_t generate = 20000;
     std::string write_packing;
     std::int64_t seed = 1;
+    bool phases = false;
 };
 
 std::vector<double> parse_list(const std::string& text, const std::string& option, std::size_t n) {
@@ -107,6 +108,7 @@ void run_bench_dem(const BenchDemOptions& o) {
     s.run(50);
     const auto cc0 = dem::count_contacts(s);
     const std::int64_t rebuilds0 = s.rebuild_count;
+    s.profile_phases = o.phases;
     Timer timer;
     s.run(o.steps);
     const double seconds = timer.seconds();
@@ -124,6 +126,13 @@ void run_bench_dem(const BenchDemOptions& o) {
         .add("timestep_s", s.dt)
         .add("seconds", seconds)
         .add("particle_steps_per_second", n * static_cast<double>(o.steps) / seconds);
+    if (o.phases) {
+        const auto& ph = s.phase_seconds;
+        j.add("seconds_neighbours", ph.neighbours)
+            .add("seconds_walls", ph.walls)
+            .add("seconds_pairs", ph.pairs)
+            .add("seconds_integrate", ph.integrate);
+    }
     std::printf("%s\n", j.line().c_str());
 }
 
@@ -143,6 +152,8 @@ void register_bench_dem(CLI::App& bench) {
         ->capture_default_str();
     cmd->add_option("--seed", o->seed, "seed of the generated packing")->capture_default_str();
     cmd->add_option("--write-packing", o->write_packing, "also write the packing used to this CSV");
+    cmd->add_flag("--phases", o->phases,
+                  "also time the phases of a step (neighbours, walls, pairs, integrate)");
     cmd->callback([o] { run_bench_dem(*o); });
 }
 

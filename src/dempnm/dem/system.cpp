@@ -1,8 +1,10 @@
 #include "dempnm/dem/system.hpp"
 
 #include "dempnm/core/error.hpp"
+#include "dempnm/dem/pair_kernel.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <numeric>
 #include <omp.h>
@@ -444,85 +446,33 @@ void System::compute_wall_forces() {
 }
 
 void System::compute_pair_forces() {
-    // The linear law of contact_law.hpp written branch-free on raw arrays so that the compiler
-    // vectorises it (gathers of the two particles, masks for contact / rotation / sliding). Every
-    // pair follows the same arithmetic whatever lane or thread computes it (this file is built
-    // with -ffp-contract=off), so the results do not depend on the thread count. Pairs that are
-    // not in contact get zero force, moment arm, overlap and shear spring.
-    const double* pos = particles.position.data()->data();
-    const double* vel = particles.velocity.data()->data();
-    const double* omg = particles.angular_velocity.data()->data();
-    const double* rad = particles.radius.data();
-    const double mu = contact.friction;
-    const double inv_ratio = 1.0 / contact.stiffness_ratio;
-    const double h = dt;
+    PairKernelArgs args;
+    args.position = particles.position.data()->data();
+    args.velocity = particles.velocity.data()->data();
+    args.angular_velocity = particles.angular_velocity.data()->data();
+    args.radius = particles.radius.data();
+    args.i = pairs.i.data();
+    args.j = pairs.j.data();
+    args.normal_stiffness = pairs.normal_stiffness.data();
+    args.shear = pairs.shear.data()->data();
+    args.force = pairs.force.data()->data();
+    args.moment_arm = pairs.moment_arm.data()->data();
+    args.overlap = pairs.overlap.data();
+    args.pairs = pairs.size();
+    args.friction = contact.friction;
+    args.shear_ratio = 1.0 / contact.stiffness_ratio;
+    args.dt = dt;
     const std::size_t np = pairs.size();
-    const Index* pi = pairs.i.data();
-    const Index* pj = pairs.j.data();
-    const double* kn_of = pairs.normal_stiffness.data();
-    double* shear = pairs.shear.data()->data();
-    double* force = pairs.force.data()->data();
-    double* arm = pairs.moment_arm.data()->data();
-    double* ovl = pairs.overlap.data();
-#pragma omp parallel for simd schedule(simd : static) if (np > neighbours.parallel_min_items)
-    for (std::size_t k = 0; k < np; ++k) {
-        // 32-bit indices: the gathers of the vector loop take them directly.
-        const Index a = 3 * pi[k];
-        const Index b = 3 * pj[k];
-        const double ra = rad[pi[k]], rb = rad[pj[k]];
-        const double dx = pos[b] - pos[a], dy = pos[b + 1] - pos[a + 1], dz = pos[b + 2] - pos[a + 2];
-        const double rs = ra + rb;
-        const double d2 = dx * dx + dy * dy + dz * dz;
-        const bool touch = d2 < rs * rs;
-        const double dist = std::sqrt(d2);
-        const double inv = 1.0 / dist;
-        const double nx = dx * inv, ny = dy * inv, nz = dz * inv;
-        const double overlap = rs - dist;
-        const double kn = kn_of[k];
-        // Relative velocity of the contact point: v_b − v_a − (r_a ω_a + r_b ω_b) × n.
-        const double wx = ra * omg[a] + rb * omg[b];
-        const double wy = ra * omg[a + 1] + rb * omg[b + 1];
-        const double wz = ra * omg[a + 2] + rb * omg[b + 2];
-        const double vx = (vel[b] - vel[a]) - (wy * nz - wz * ny);
-        const double vy = (vel[b + 1] - vel[a + 1]) - (wz * nx - wx * nz);
-        const double vz = (vel[b + 2] - vel[a + 2]) - (wx * ny - wy * nx);
-        // Rotate the stored spring into the tangent plane, keeping its magnitude.
-        const std::size_t q = 3 * k;
-        const double sx0 = shear[q], sy0 = shear[q + 1], sz0 = shear[q + 2];
-        const double sn = sx0 * nx + sy0 * ny + sz0 * nz;
-        double sx = sx0 - sn * nx, sy = sy0 - sn * ny, sz = sz0 - sn * nz;
-        const double old2 = sx0 * sx0 + sy0 * sy0 + sz0 * sz0;
-        const double new2 = sx * sx + sy * sy + sz * sz;
-        const bool turn = new2 > 0.0 && old2 - new2 > 1e-15 * old2;
-        const double keep_all = std::sqrt(old2 / (new2 > 0.0 ? new2 : 1.0));
-        const double keep = turn ? keep_all : 1.0;
-        sx *= keep;
-        sy *= keep;
-        sz *= keep;
-        // Increment by ks·v_t·dt, then cap at μ·Fn.
-        const double vn = vx * nx + vy * ny + vz * nz;
-        const double ksh = (kn * inv_ratio) * h;
-        sx += ksh * (vx - vn * nx);
-        sy += ksh * (vy - vn * ny);
-        sz += ksh * (vz - vn * nz);
-        const double fn = kn * overlap;
-        const double cap = mu * fn;
-        const double fs2 = sx * sx + sy * sy + sz * sz;
-        const double slip_all = cap / std::sqrt(fs2 > 0.0 ? fs2 : 1.0);
-        const double slip = fs2 > cap * cap ? slip_all : 1.0;
-        sx *= slip;
-        sy *= slip;
-        sz *= slip;
-        shear[q] = touch ? sx : 0.0;
-        shear[q + 1] = touch ? sy : 0.0;
-        shear[q + 2] = touch ? sz : 0.0;
-        force[q] = touch ? sx - fn * nx : 0.0;
-        force[q + 1] = touch ? sy - fn * ny : 0.0;
-        force[q + 2] = touch ? sz - fn * nz : 0.0;
-        arm[q] = touch ? ny * sz - nz * sy : 0.0;
-        arm[q + 1] = touch ? nz * sx - nx * sz : 0.0;
-        arm[q + 2] = touch ? nx * sy - ny * sx : 0.0;
-        ovl[k] = touch ? overlap : 0.0;
+    const std::size_t groups = (np + pair_group - 1) / pair_group;
+    // Each thread takes a contiguous run of whole groups (pair_kernel.hpp: thread-count
+    // independent results).
+#pragma omp parallel if (np > neighbours.parallel_min_items)
+    {
+        const auto team = static_cast<std::size_t>(omp_get_num_threads());
+        const auto t = static_cast<std::size_t>(omp_get_thread_num());
+        const std::size_t first = groups * t / team * pair_group;
+        const std::size_t last = std::min(np, groups * (t + 1) / team * pair_group);
+        if (first < last) linear_pair_forces(args, first, last);
     }
 }
 
@@ -641,18 +591,35 @@ void System::update_walls() {
 
 void System::step() {
     if (particles.size() == 0) return;
+    // Optional wall-clock split of the step (bench dem prints it): one clock read per phase.
+    using Clock = std::chrono::steady_clock;
+    Clock::time_point mark;
+    auto lap = [&](double& into) {
+        if (!profile_phases) return;
+        const Clock::time_point now = Clock::now();
+        into += std::chrono::duration<double>(now - mark).count();
+        mark = now;
+    };
+    if (profile_phases) mark = Clock::now();
     ensure_list();
     if (integrator.fixed_timestep > 0.0)
         dt = integrator.fixed_timestep;
     else if (dt <= 0.0 || (integrator.timestep_interval > 0 &&
                            step_count % integrator.timestep_interval == 0))
         dt = critical_timestep();
+    lap(phase_seconds.neighbours);
     compute_wall_forces();
+    lap(phase_seconds.walls);
     for (ForceHook* h : hooks_) h->add_particle_forces(particles, ext_force_, ext_torque_);
+    lap(phase_seconds.hooks);
     compute_pair_forces();
+    lap(phase_seconds.pairs);
     for (ForceHook* h : hooks_) h->add_pair_forces(particles, pairs);
+    lap(phase_seconds.hooks);
     integrate();
+    lap(phase_seconds.integrate);
     update_walls();
+    lap(phase_seconds.walls);
     ++step_count;
     time += dt;
 }

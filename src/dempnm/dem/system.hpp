@@ -60,6 +60,14 @@ class System {
     /// Automatic critical timestep from the current contacts (model-brief §4.4).
     double critical_timestep() const;
 
+    /// Wall-clock seconds spent in each phase of step() while profile_phases is on (not state:
+    /// not checkpointed). neighbours: list checks, rebuilds and timestep updates.
+    struct PhaseSeconds {
+        double neighbours = 0.0, walls = 0.0, hooks = 0.0, pairs = 0.0, integrate = 0.0;
+    };
+    bool profile_phases = false;
+    PhaseSeconds phase_seconds;
+
     void add_hook(ForceHook* hook) { hooks_.push_back(hook); }
     void clear_hooks() { hooks_.clear(); }
 

@@ -34,9 +34,10 @@ static_assert(sizeof(dem::IntegratorParams) == 64,
 static_assert(sizeof(dem::NeighbourParams) == 24,
               "NeighbourParams changed: update io/checkpoint.cpp");
 // System also holds private members (hooks, per-step scratch, max_displacement2_, the skin cache
-// recomputed from the radii when zero): a new one must
+// recomputed from the radii when zero) and public non-state (profile_phases, phase_seconds,
+// the parallel_min_items knob): a new one must
 // either be saved here or be scratch that is rebuilt or zero between steps.
-static_assert(sizeof(dem::System) == 816, "System changed: update io/checkpoint.cpp");
+static_assert(sizeof(dem::System) == 856, "System changed: update io/checkpoint.cpp");
 #endif
 
 constexpr std::array<char, 8> magic = {'D', 'E', 'M', 'P', 'N', 'M', 'C', 'K'};

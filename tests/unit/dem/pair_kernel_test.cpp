@@ -1,0 +1,153 @@
+// The engine's pair kernels (the portable loop and, where built, the AVX-512 one) against the
+// reference law of contact_law.hpp, pair by pair: separated pairs, fresh contacts, springs that
+// turn a little (series) and a lot (exact branch), sliding and sticking, and a last group shorter
+// than pair_group. The vector kernel uses refined reciprocal square roots, so agreement is to a
+// few ulps, not bit for bit.
+#include "dempnm/core/rng.hpp"
+#include "dempnm/dem/contact_law.hpp"
+#include "dempnm/dem/pair_kernel.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+using dempnm::Index;
+using dempnm::Vec3;
+using namespace dempnm::dem;
+
+namespace {
+
+struct Case {
+    std::vector<Vec3> pos, vel, omg;
+    std::vector<double> rad;
+    std::vector<Index> i, j;
+    std::vector<double> kn;
+    std::vector<Vec3> shear, force, arm;
+    std::vector<double> overlap;
+    double mu = 0.5, ratio = 1.5, dt = 1e-6;
+
+    PairKernelArgs args() {
+        PairKernelArgs a;
+        a.position = pos.data()->data();
+        a.velocity = vel.data()->data();
+        a.angular_velocity = omg.data()->data();
+        a.radius = rad.data();
+        a.i = i.data();
+        a.j = j.data();
+        a.normal_stiffness = kn.data();
+        a.shear = shear.data()->data();
+        a.force = force.data()->data();
+        a.moment_arm = arm.data()->data();
+        a.overlap = overlap.data();
+        a.pairs = i.size();
+        a.friction = mu;
+        a.shear_ratio = 1.0 / ratio;
+        a.dt = dt;
+        return a;
+    }
+};
+
+/// 2 × `pairs` particles, pair k = (2k, 2k+1) at a random direction; the kind of pair cycles
+/// through separated, fresh contact, small turn, large turn and sliding.
+Case make_case(int pairs, std::uint64_t seed) {
+    Case c;
+    dempnm::Rng rng(seed);
+    for (int k = 0; k < pairs; ++k) {
+        const double ra = rng.uniform(0.5e-3, 1.0e-3), rb = rng.uniform(0.5e-3, 1.0e-3);
+        Vec3 n(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
+        n.normalize();
+        const int kind = k % 5;
+        const double gap = kind == 0 ? 1e-5 : -rng.uniform(1e-7, 1e-5); // < 0: overlap
+        const Vec3 xa(rng.uniform(-1e-2, 1e-2), rng.uniform(-1e-2, 1e-2), rng.uniform(-1e-2, 1e-2));
+        c.pos.push_back(xa);
+        c.pos.push_back(xa + (ra + rb + gap) * n);
+        c.rad.push_back(ra);
+        c.rad.push_back(rb);
+        for (int p = 0; p < 2; ++p) {
+            c.vel.emplace_back(rng.uniform(-1e-2, 1e-2), rng.uniform(-1e-2, 1e-2), rng.uniform(-1e-2, 1e-2));
+            c.omg.emplace_back(rng.uniform(-10, 10), rng.uniform(-10, 10), rng.uniform(-10, 10));
+        }
+        c.i.push_back(static_cast<Index>(2 * k));
+        c.j.push_back(static_cast<Index>(2 * k + 1));
+        const double kn = pair_normal_stiffness(7e10, ra, rb);
+        c.kn.push_back(kn);
+        // A tangent spring, tilted out of the plane by an angle that depends on the kind.
+        Vec3 t = n.unitOrthogonal();
+        t = Eigen::AngleAxisd(rng.uniform(0, 6.28), n) * t;
+        const double fn = kn * std::max(0.0, -gap);
+        const double tilt = kind == 2 ? 1e-5 : kind == 3 ? 0.3 : 0.0;
+        const double size = kind == 4 ? 3.0 * c.mu * fn : 0.2 * c.mu * fn; // kind 4 slides
+        Vec3 s = kind == 1 || kind == 0 ? Vec3::Zero() : Vec3(size * (std::cos(tilt) * t + std::sin(tilt) * n));
+        if (kind == 0) s = Vec3(1.0, 2.0, 3.0); // left over from a contact that has just opened
+        c.shear.push_back(s);
+    }
+    c.force.assign(c.i.size(), Vec3::Constant(7.0));
+    c.arm.assign(c.i.size(), Vec3::Constant(7.0));
+    c.overlap.assign(c.i.size(), 7.0);
+    return c;
+}
+
+void expect_matches_reference(Case c, void (*kernel)(const PairKernelArgs&, std::size_t, std::size_t),
+                              const char* name) {
+    const Case before = c;
+    kernel(c.args(), 0, c.i.size());
+    int sliding = 0, contacts = 0;
+    for (std::size_t k = 0; k < c.i.size(); ++k) {
+        const auto a = static_cast<std::size_t>(c.i[k]), b = static_cast<std::size_t>(c.j[k]);
+        const Vec3 d = before.pos[b] - before.pos[a];
+        const double dist = d.norm();
+        const double overlap = before.rad[a] + before.rad[b] - dist;
+        SCOPED_TRACE(std::string(name) + ", pair " + std::to_string(k));
+        if (overlap <= 0.0) {
+            EXPECT_EQ(c.overlap[k], 0.0);
+            EXPECT_EQ(c.shear[k], Vec3::Zero());
+            EXPECT_EQ(c.force[k], Vec3::Zero());
+            EXPECT_EQ(c.arm[k], Vec3::Zero());
+            continue;
+        }
+        ++contacts;
+        const Vec3 n = d / dist;
+        const Vec3 vrel = (before.vel[b] - before.vel[a]) -
+                          (before.rad[a] * before.omg[a] + before.rad[b] * before.omg[b]).cross(n);
+        const ContactForce f = linear_contact_force(before.kn[k], before.kn[k] / c.ratio, c.mu, n,
+                                                    overlap, vrel, c.dt, before.shear[k]);
+        sliding += f.sliding;
+        const double scale = before.kn[k] * overlap;
+        EXPECT_NEAR(c.overlap[k], overlap, 1e-13 * dist);
+        EXPECT_LE((c.shear[k] - f.shear).norm(), 1e-11 * scale);
+        EXPECT_LE((c.force[k] - f.force).norm(), 1e-11 * scale);
+        EXPECT_LE((c.arm[k] - n.cross(f.shear)).norm(), 1e-11 * scale);
+    }
+    EXPECT_GT(contacts, 0);
+    EXPECT_GT(sliding, 0) << "the case must include sliding contacts";
+}
+
+} // namespace
+
+TEST(PairKernel, PortableMatchesReferenceLaw) {
+    expect_matches_reference(make_case(203, 5), &linear_pair_forces_portable, "portable");
+}
+
+TEST(PairKernel, VectorMatchesReferenceLaw) {
+    if constexpr (has_avx512_pair_kernel) {
+        expect_matches_reference(make_case(203, 5), &linear_pair_forces_avx512, "avx512");
+    } else {
+        GTEST_SKIP() << "this build has no AVX-512 pair kernel";
+    }
+}
+
+TEST(PairKernel, SplittingIntoGroupsDoesNotChangeBits) {
+    // Thread shares are runs of whole groups: computing [0, 8m) and [8m, n) separately must give
+    // the bits of one call over [0, n).
+    Case whole = make_case(203, 9), split = whole;
+    linear_pair_forces(whole.args(), 0, whole.i.size());
+    linear_pair_forces(split.args(), 0, 10 * pair_group);
+    linear_pair_forces(split.args(), 10 * pair_group, split.i.size());
+    for (std::size_t k = 0; k < whole.i.size(); ++k) {
+        EXPECT_EQ(whole.shear[k], split.shear[k]);
+        EXPECT_EQ(whole.force[k], split.force[k]);
+        EXPECT_EQ(whole.arm[k], split.arm[k]);
+        EXPECT_EQ(whole.overlap[k], split.overlap[k]);
+    }
+}
