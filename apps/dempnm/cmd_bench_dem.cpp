@@ -129,8 +129,7 @@ void run_bench_dem(const BenchDemOptions& o) {
     if (o.phases) {
         const auto& ph = s.phase_seconds;
         j.add("seconds_neighbours", ph.neighbours)
-            .add("seconds_walls", ph.walls)
-            .add("seconds_pairs", ph.pairs)
+            .add("seconds_contacts", ph.contacts)
             .add("seconds_integrate", ph.integrate);
     }
     std::printf("%s\n", j.line().c_str());
@@ -153,7 +152,7 @@ void register_bench_dem(CLI::App& bench) {
     cmd->add_option("--seed", o->seed, "seed of the generated packing")->capture_default_str();
     cmd->add_option("--write-packing", o->write_packing, "also write the packing used to this CSV");
     cmd->add_flag("--phases", o->phases,
-                  "also time the phases of a step (neighbours, walls, pairs, integrate)");
+                  "also time the phases of a step (neighbours, contacts, integrate)");
     cmd->callback([o] { run_bench_dem(*o); });
 }
 

@@ -354,7 +354,9 @@ double System::critical_timestep() const {
     return integrator.timestep_safety * std::sqrt(2.0 * best);
 }
 
-void System::compute_wall_forces() {
+void System::compute_wall_contacts(std::size_t part, std::size_t parts) {
+    // This thread's share (part of parts) of every wall's candidates. Results go to the
+    // candidate's own slots only, so no two threads write one place and no barrier is needed.
     const auto& pos = particles.position;
     const auto& vel = particles.velocity;
     const auto& omg = particles.angular_velocity;
@@ -362,7 +364,6 @@ void System::compute_wall_forces() {
     const double kn = wall_contact.normal_stiffness;
     const double ks = kn / wall_contact.stiffness_ratio;
     const double mu = wall_contact.friction;
-    // One wall at a time (a particle may touch two walls); candidates of one wall are distinct.
     auto contact_one = [&](WallContacts& wc, std::size_t c, const Vec3& n, double overlap,
                            const Vec3& wall_velocity) {
         const std::size_t p = static_cast<std::size_t>(wc.particle[c]);
@@ -377,50 +378,48 @@ void System::compute_wall_forces() {
         wc.shear[c] = f.shear;
         wc.force[c] = f.force;
         wc.overlap[c] = overlap;
-        ext_force_[p] += f.force;
-        ext_torque_[p] += rad[p] * n.cross(f.shear);
     };
-    // All walls in one parallel region: a wall's candidates are distinct particles, so the
-    // threads share each wall's list; the barrier after each wall keeps two walls from writing
-    // to one corner particle at once.
-    std::size_t candidates = 0;
-    for (const auto& w : planes) candidates += w.contacts.particle.size();
-    for (const auto& c : cylinders) candidates += c.contacts.particle.size();
-#pragma omp parallel if (candidates > neighbours.parallel_min_items / 4)
-    {
-        for (auto& w : planes) {
-            auto& wc = w.contacts;
-            const Vec3 n = -w.normal; // from the particle towards the wall
-            const std::size_t m = wc.particle.size();
-#pragma omp for schedule(static)
-            for (std::size_t c = 0; c < m; ++c) {
-                const std::size_t p = static_cast<std::size_t>(wc.particle[c]);
-                const double overlap = rad[p] - (pos[p] - w.point).dot(w.normal);
-                contact_one(wc, c, n, overlap, w.velocity);
-            }
-        }
-        for (auto& cy : cylinders) {
-            auto& wc = cy.contacts;
-            const std::size_t m = wc.particle.size();
-#pragma omp for schedule(static)
-            for (std::size_t c = 0; c < m; ++c) {
-                const std::size_t p = static_cast<std::size_t>(wc.particle[c]);
-                const Vec3 radial(pos[p].x() - cy.cx, pos[p].y() - cy.cy, 0.0);
-                const double rho = radial.norm();
-                const Vec3 n = rho > 0.0 ? Vec3(radial / rho) : Vec3(Vec3::UnitX());
-                const double overlap = rho + rad[p] - cy.radius;
-                contact_one(wc, c, n, overlap, cy.radial_velocity * n);
-            }
+    for (auto& w : planes) {
+        auto& wc = w.contacts;
+        const Vec3 n = -w.normal; // from the particle towards the wall
+        const std::size_t m = wc.particle.size();
+        for (std::size_t c = m * part / parts; c < m * (part + 1) / parts; ++c) {
+            const std::size_t p = static_cast<std::size_t>(wc.particle[c]);
+            const double overlap = rad[p] - (pos[p] - w.point).dot(w.normal);
+            contact_one(wc, c, n, overlap, w.velocity);
         }
     }
-    // Resultants, in candidate order.
+    for (auto& cy : cylinders) {
+        auto& wc = cy.contacts;
+        const std::size_t m = wc.particle.size();
+        for (std::size_t c = m * part / parts; c < m * (part + 1) / parts; ++c) {
+            const std::size_t p = static_cast<std::size_t>(wc.particle[c]);
+            const Vec3 radial(pos[p].x() - cy.cx, pos[p].y() - cy.cy, 0.0);
+            const double rho = radial.norm();
+            const Vec3 n = rho > 0.0 ? Vec3(radial / rho) : Vec3(Vec3::UnitX());
+            const double overlap = rho + rad[p] - cy.radius;
+            contact_one(wc, c, n, overlap, cy.radial_velocity * n);
+        }
+    }
+}
+
+void System::sum_wall_forces() {
+    // Wall by wall in candidate order (a particle may touch two walls): the forces and moments on
+    // the particles, and each wall's resultant, contact count and stiffness for its servo.
+    const auto& pos = particles.position;
+    const auto& rad = particles.radius;
+    const double kn = wall_contact.normal_stiffness;
     for (auto& w : planes) {
         const auto& wc = w.contacts;
+        const Vec3 n = -w.normal;
         Vec3 total = Vec3::Zero();
         double fn = 0.0;
         int count = 0;
         for (std::size_t c = 0; c < wc.particle.size(); ++c) {
             if (wc.overlap[c] <= 0.0) continue;
+            const std::size_t p = static_cast<std::size_t>(wc.particle[c]);
+            ext_force_[p] += wc.force[c];
+            ext_torque_[p] += rad[p] * n.cross(wc.shear[c]);
             total -= wc.force[c];
             fn += kn * wc.overlap[c];
             ++count;
@@ -436,6 +435,12 @@ void System::compute_wall_forces() {
         int count = 0;
         for (std::size_t c = 0; c < wc.particle.size(); ++c) {
             if (wc.overlap[c] <= 0.0) continue;
+            const std::size_t p = static_cast<std::size_t>(wc.particle[c]);
+            const Vec3 radial(pos[p].x() - cy.cx, pos[p].y() - cy.cy, 0.0);
+            const double rho = radial.norm();
+            const Vec3 n = rho > 0.0 ? Vec3(radial / rho) : Vec3(Vec3::UnitX());
+            ext_force_[p] += wc.force[c];
+            ext_torque_[p] += rad[p] * n.cross(wc.shear[c]);
             fn += kn * wc.overlap[c];
             ++count;
         }
@@ -445,7 +450,7 @@ void System::compute_wall_forces() {
     }
 }
 
-void System::compute_pair_forces() {
+void System::compute_contact_forces() {
     PairKernelArgs args;
     args.position = particles.position.data()->data();
     args.velocity = particles.velocity.data()->data();
@@ -463,17 +468,24 @@ void System::compute_pair_forces() {
     args.shear_ratio = 1.0 / contact.stiffness_ratio;
     args.dt = dt;
     const std::size_t np = pairs.size();
+    // One parallel region for the walls and the pairs: each thread takes its share of every
+    // wall's candidates and a contiguous run of whole pair groups (static shares keep each
+    // core's particles in its own cache from step to step); results do not depend on who
+    // computes a group (pair_kernel.hpp). The walls' forces are then summed on one thread.
+    std::size_t work = np;
+    for (const auto& w : planes) work += w.contacts.particle.size();
+    for (const auto& c : cylinders) work += c.contacts.particle.size();
     const std::size_t groups = (np + pair_group - 1) / pair_group;
-    // Each thread takes a contiguous run of whole groups (pair_kernel.hpp: thread-count
-    // independent results).
-#pragma omp parallel if (np > neighbours.parallel_min_items)
+#pragma omp parallel if (work > neighbours.parallel_min_items)
     {
         const auto team = static_cast<std::size_t>(omp_get_num_threads());
         const auto t = static_cast<std::size_t>(omp_get_thread_num());
+        compute_wall_contacts(t, team);
         const std::size_t first = groups * t / team * pair_group;
         const std::size_t last = std::min(np, groups * (t + 1) / team * pair_group);
         if (first < last) linear_pair_forces(args, first, last);
     }
+    sum_wall_forces();
 }
 
 void System::integrate() {
@@ -608,18 +620,15 @@ void System::step() {
                            step_count % integrator.timestep_interval == 0))
         dt = critical_timestep();
     lap(phase_seconds.neighbours);
-    compute_wall_forces();
-    lap(phase_seconds.walls);
+    compute_contact_forces();
+    lap(phase_seconds.contacts);
     for (ForceHook* h : hooks_) h->add_particle_forces(particles, ext_force_, ext_torque_);
-    lap(phase_seconds.hooks);
-    compute_pair_forces();
-    lap(phase_seconds.pairs);
     for (ForceHook* h : hooks_) h->add_pair_forces(particles, pairs);
     lap(phase_seconds.hooks);
     integrate();
     lap(phase_seconds.integrate);
     update_walls();
-    lap(phase_seconds.walls);
+    lap(phase_seconds.neighbours);
     ++step_count;
     time += dt;
 }

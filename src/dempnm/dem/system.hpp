@@ -61,9 +61,10 @@ class System {
     double critical_timestep() const;
 
     /// Wall-clock seconds spent in each phase of step() while profile_phases is on (not state:
-    /// not checkpointed). neighbours: list checks, rebuilds and timestep updates.
+    /// not checkpointed). contacts: pair and wall contacts; neighbours: list checks, rebuilds,
+    /// timestep and wall updates.
     struct PhaseSeconds {
-        double neighbours = 0.0, walls = 0.0, hooks = 0.0, pairs = 0.0, integrate = 0.0;
+        double neighbours = 0.0, contacts = 0.0, hooks = 0.0, integrate = 0.0;
     };
     bool profile_phases = false;
     PhaseSeconds phase_seconds;
@@ -76,8 +77,9 @@ class System {
 
   private:
     void ensure_list();
-    void compute_wall_forces();
-    void compute_pair_forces();
+    void compute_contact_forces();
+    void compute_wall_contacts(std::size_t part, std::size_t parts);
+    void sum_wall_forces();
     void integrate();
     void update_walls();
     bool needs_rebuild();

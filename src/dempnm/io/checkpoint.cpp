@@ -37,7 +37,7 @@ static_assert(sizeof(dem::NeighbourParams) == 24,
 // recomputed from the radii when zero) and public non-state (profile_phases, phase_seconds,
 // the parallel_min_items knob): a new one must
 // either be saved here or be scratch that is rebuilt or zero between steps.
-static_assert(sizeof(dem::System) == 856, "System changed: update io/checkpoint.cpp");
+static_assert(sizeof(dem::System) == 848, "System changed: update io/checkpoint.cpp");
 #endif
 
 constexpr std::array<char, 8> magic = {'D', 'E', 'M', 'P', 'N', 'M', 'C', 'K'};
