@@ -354,9 +354,11 @@ double System::critical_timestep() const {
     return integrator.timestep_safety * std::sqrt(2.0 * best);
 }
 
-void System::compute_wall_contacts(std::size_t part, std::size_t parts) {
-    // This thread's share (part of parts) of every wall's candidates. Results go to the
-    // candidate's own slots only, so no two threads write one place and no barrier is needed.
+void System::compute_wall_contacts(Index p_first, Index p_last) {
+    // The wall contacts of the particles [p_first, p_last), wall by wall (the order of the sum on
+    // a particle that touches two walls). Candidate lists are sorted by particle, so the range is
+    // a contiguous run of each list; a thread that owns a particle range is the only one that
+    // writes those particles' external force and moment.
     const auto& pos = particles.position;
     const auto& vel = particles.velocity;
     const auto& omg = particles.angular_velocity;
@@ -378,12 +380,20 @@ void System::compute_wall_contacts(std::size_t part, std::size_t parts) {
         wc.shear[c] = f.shear;
         wc.force[c] = f.force;
         wc.overlap[c] = overlap;
+        ext_force_[p] += f.force;
+        ext_torque_[p] += rad[p] * n.cross(f.shear);
+    };
+    auto run_of = [&](const WallContacts& wc) {
+        const auto lo = std::lower_bound(wc.particle.begin(), wc.particle.end(), p_first);
+        const auto hi = std::lower_bound(lo, wc.particle.end(), p_last);
+        return std::pair<std::size_t, std::size_t>(static_cast<std::size_t>(lo - wc.particle.begin()),
+                                                   static_cast<std::size_t>(hi - wc.particle.begin()));
     };
     for (auto& w : planes) {
         auto& wc = w.contacts;
         const Vec3 n = -w.normal; // from the particle towards the wall
-        const std::size_t m = wc.particle.size();
-        for (std::size_t c = m * part / parts; c < m * (part + 1) / parts; ++c) {
+        const auto [c0, c1] = run_of(wc);
+        for (std::size_t c = c0; c < c1; ++c) {
             const std::size_t p = static_cast<std::size_t>(wc.particle[c]);
             const double overlap = rad[p] - (pos[p] - w.point).dot(w.normal);
             contact_one(wc, c, n, overlap, w.velocity);
@@ -391,8 +401,8 @@ void System::compute_wall_contacts(std::size_t part, std::size_t parts) {
     }
     for (auto& cy : cylinders) {
         auto& wc = cy.contacts;
-        const std::size_t m = wc.particle.size();
-        for (std::size_t c = m * part / parts; c < m * (part + 1) / parts; ++c) {
+        const auto [c0, c1] = run_of(wc);
+        for (std::size_t c = c0; c < c1; ++c) {
             const std::size_t p = static_cast<std::size_t>(wc.particle[c]);
             const Vec3 radial(pos[p].x() - cy.cx, pos[p].y() - cy.cy, 0.0);
             const double rho = radial.norm();
@@ -403,23 +413,16 @@ void System::compute_wall_contacts(std::size_t part, std::size_t parts) {
     }
 }
 
-void System::sum_wall_forces() {
-    // Wall by wall in candidate order (a particle may touch two walls): the forces and moments on
-    // the particles, and each wall's resultant, contact count and stiffness for its servo.
-    const auto& pos = particles.position;
-    const auto& rad = particles.radius;
+void System::wall_resultants() {
+    // Each wall's resultant, contact count and stiffness (for its servo), in candidate order.
     const double kn = wall_contact.normal_stiffness;
     for (auto& w : planes) {
         const auto& wc = w.contacts;
-        const Vec3 n = -w.normal;
         Vec3 total = Vec3::Zero();
         double fn = 0.0;
         int count = 0;
         for (std::size_t c = 0; c < wc.particle.size(); ++c) {
             if (wc.overlap[c] <= 0.0) continue;
-            const std::size_t p = static_cast<std::size_t>(wc.particle[c]);
-            ext_force_[p] += wc.force[c];
-            ext_torque_[p] += rad[p] * n.cross(wc.shear[c]);
             total -= wc.force[c];
             fn += kn * wc.overlap[c];
             ++count;
@@ -435,12 +438,6 @@ void System::sum_wall_forces() {
         int count = 0;
         for (std::size_t c = 0; c < wc.particle.size(); ++c) {
             if (wc.overlap[c] <= 0.0) continue;
-            const std::size_t p = static_cast<std::size_t>(wc.particle[c]);
-            const Vec3 radial(pos[p].x() - cy.cx, pos[p].y() - cy.cy, 0.0);
-            const double rho = radial.norm();
-            const Vec3 n = rho > 0.0 ? Vec3(radial / rho) : Vec3(Vec3::UnitX());
-            ext_force_[p] += wc.force[c];
-            ext_torque_[p] += rad[p] * n.cross(wc.shear[c]);
             fn += kn * wc.overlap[c];
             ++count;
         }
@@ -450,7 +447,7 @@ void System::sum_wall_forces() {
     }
 }
 
-void System::compute_contact_forces() {
+void System::forces_and_update() {
     PairKernelArgs args;
     args.position = particles.position.data()->data();
     args.velocity = particles.velocity.data()->data();
@@ -467,32 +464,74 @@ void System::compute_contact_forces() {
     args.friction = contact.friction;
     args.shear_ratio = 1.0 / contact.stiffness_ratio;
     args.dt = dt;
+    const std::size_t n = particles.size();
     const std::size_t np = pairs.size();
-    // One parallel region for the walls and the pairs: each thread takes its share of every
-    // wall's candidates and a contiguous run of whole pair groups (static shares keep each
-    // core's particles in its own cache from step to step); results do not depend on who
-    // computes a group (pair_kernel.hpp). The walls' forces are then summed on one thread.
-    std::size_t work = np;
-    for (const auto& w : planes) work += w.contacts.particle.size();
-    for (const auto& c : cylinders) work += c.contacts.particle.size();
     const std::size_t groups = (np + pair_group - 1) / pair_group;
-#pragma omp parallel if (work > neighbours.parallel_min_items)
-    {
-        const auto team = static_cast<std::size_t>(omp_get_num_threads());
-        const auto t = static_cast<std::size_t>(omp_get_thread_num());
-        compute_wall_contacts(t, team);
-        const std::size_t first = groups * t / team * pair_group;
-        const std::size_t last = std::min(np, groups * (t + 1) / team * pair_group);
+    // One parallel region per step. Each thread owns a contiguous run of particles (its wall
+    // contacts and, after the barrier, their update) and a contiguous run of whole pair groups;
+    // the shares are static, so each core keeps its data in its own cache from step to step.
+    // Nothing depends on who computes what (pair_kernel.hpp; one writer per particle), so the
+    // results do not depend on the thread count. Hooks run between the forces and the update,
+    // on the calling thread: with hooks the region is split in two.
+    const bool hooked = !hooks_.empty();
+    const int team_max = omp_get_max_threads();
+    std::vector<double> max_d2(static_cast<std::size_t>(team_max), 0.0);
+    const bool parallel = n + np > neighbours.parallel_min_items;
+    auto share = [](std::size_t count, std::size_t t, std::size_t team) {
+        return std::pair<std::size_t, std::size_t>(count * t / team, count * (t + 1) / team);
+    };
+    auto contacts = [&](std::size_t t, std::size_t team) {
+        const auto [p0, p1] = share(n, t, team);
+        compute_wall_contacts(static_cast<Index>(p0), static_cast<Index>(p1));
+        const auto [g0, g1] = share(groups, t, team);
+        const std::size_t first = g0 * pair_group, last = std::min(np, g1 * pair_group);
         if (first < last) linear_pair_forces(args, first, last);
+    };
+    auto update = [&](std::size_t t, std::size_t team) {
+        const auto [p0, p1] = share(n, t, team);
+        max_d2[t] = integrate_range(p0, p1);
+    };
+    using Clock = std::chrono::steady_clock;
+    Clock::time_point mark = profile_phases ? Clock::now() : Clock::time_point{};
+    auto lap = [&](double& into) {
+        if (!profile_phases) return;
+        const Clock::time_point now = Clock::now();
+        into += std::chrono::duration<double>(now - mark).count();
+        mark = now;
+    };
+    if (!hooked) {
+#pragma omp parallel num_threads(team_max) if (parallel)
+        {
+            const auto team = static_cast<std::size_t>(omp_get_num_threads());
+            const auto t = static_cast<std::size_t>(omp_get_thread_num());
+            contacts(t, team);
+#pragma omp barrier
+            if (t == 0) lap(phase_seconds.contacts);
+            update(t, team);
+        }
+        lap(phase_seconds.integrate);
+    } else {
+#pragma omp parallel num_threads(team_max) if (parallel)
+        contacts(static_cast<std::size_t>(omp_get_thread_num()),
+                 static_cast<std::size_t>(omp_get_num_threads()));
+        lap(phase_seconds.contacts);
+        for (ForceHook* h : hooks_) h->add_particle_forces(particles, ext_force_, ext_torque_);
+        for (ForceHook* h : hooks_) h->add_pair_forces(particles, pairs);
+        lap(phase_seconds.hooks);
+#pragma omp parallel num_threads(team_max) if (parallel)
+        update(static_cast<std::size_t>(omp_get_thread_num()),
+               static_cast<std::size_t>(omp_get_num_threads()));
+        lap(phase_seconds.integrate);
     }
-    sum_wall_forces();
+    max_displacement2_ = *std::max_element(max_d2.begin(), max_d2.end());
+    wall_resultants();
 }
 
-void System::integrate() {
+double System::integrate_range(std::size_t p_first, std::size_t p_last) {
     // Per particle: sum the pair forces in a fixed order (external, pairs where it is first in
     // ascending pair order, pairs where it is second in ascending pair order), then the damped
     // leap-frog update. Plain scalars in registers: each array element is read and written once.
-    const std::size_t n = particles.size();
+    // Returns the largest |x − x_build|² of the range.
     double* pos = particles.position.data()->data();
     double* vel = particles.velocity.data()->data();
     double* omg = particles.angular_velocity.data()->data();
@@ -515,8 +554,7 @@ void System::integrate() {
     const double gx = integrator.gravity.x(), gy = integrator.gravity.y(), gz = integrator.gravity.z();
     const double h = dt;
     double max_d2 = 0.0;
-#pragma omp parallel for schedule(static) if (n > neighbours.parallel_min_items) reduction(max : max_d2)
-    for (std::size_t p = 0; p < n; ++p) {
+    for (std::size_t p = p_first; p < p_last; ++p) {
         const std::size_t o = 3 * p;
         double fx = ext_f[o], fy = ext_f[o + 1], fz = ext_f[o + 2];
         double ax = 0.0, ay = 0.0, az = 0.0;
@@ -573,7 +611,7 @@ void System::integrate() {
         const double ex = x - built[o], ey = y - built[o + 1], ez = z - built[o + 2];
         max_d2 = std::max(max_d2, ex * ex + ey * ey + ez * ez);
     }
-    max_displacement2_ = max_d2;
+    return max_d2;
 }
 
 void System::update_walls() {
@@ -603,32 +641,18 @@ void System::update_walls() {
 
 void System::step() {
     if (particles.size() == 0) return;
-    // Optional wall-clock split of the step (bench dem prints it): one clock read per phase.
     using Clock = std::chrono::steady_clock;
-    Clock::time_point mark;
-    auto lap = [&](double& into) {
-        if (!profile_phases) return;
-        const Clock::time_point now = Clock::now();
-        into += std::chrono::duration<double>(now - mark).count();
-        mark = now;
-    };
-    if (profile_phases) mark = Clock::now();
+    const Clock::time_point start = profile_phases ? Clock::now() : Clock::time_point{};
     ensure_list();
     if (integrator.fixed_timestep > 0.0)
         dt = integrator.fixed_timestep;
     else if (dt <= 0.0 || (integrator.timestep_interval > 0 &&
                            step_count % integrator.timestep_interval == 0))
         dt = critical_timestep();
-    lap(phase_seconds.neighbours);
-    compute_contact_forces();
-    lap(phase_seconds.contacts);
-    for (ForceHook* h : hooks_) h->add_particle_forces(particles, ext_force_, ext_torque_);
-    for (ForceHook* h : hooks_) h->add_pair_forces(particles, pairs);
-    lap(phase_seconds.hooks);
-    integrate();
-    lap(phase_seconds.integrate);
+    if (profile_phases)
+        phase_seconds.neighbours += std::chrono::duration<double>(Clock::now() - start).count();
+    forces_and_update();
     update_walls();
-    lap(phase_seconds.neighbours);
     ++step_count;
     time += dt;
 }

@@ -61,8 +61,8 @@ class System {
     double critical_timestep() const;
 
     /// Wall-clock seconds spent in each phase of step() while profile_phases is on (not state:
-    /// not checkpointed). contacts: pair and wall contacts; neighbours: list checks, rebuilds,
-    /// timestep and wall updates.
+    /// not checkpointed). contacts: pair and wall contacts; integrate: force sums and the update
+    /// (and the wall resultants); neighbours: list checks, rebuilds and timestep updates.
     struct PhaseSeconds {
         double neighbours = 0.0, contacts = 0.0, hooks = 0.0, integrate = 0.0;
     };
@@ -77,10 +77,10 @@ class System {
 
   private:
     void ensure_list();
-    void compute_contact_forces();
-    void compute_wall_contacts(std::size_t part, std::size_t parts);
-    void sum_wall_forces();
-    void integrate();
+    void forces_and_update();
+    void compute_wall_contacts(Index p_first, Index p_last);
+    void wall_resultants();
+    double integrate_range(std::size_t p_first, std::size_t p_last);
     void update_walls();
     bool needs_rebuild();
     std::vector<ForceHook*> hooks_;
