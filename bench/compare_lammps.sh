@@ -16,6 +16,9 @@
 #   WORKDIR   where the data file, the logs and summary.json go
 #             (default: build/compare_lammps/<packing name>)
 #   PYTHON    python 3               (default: /usr/bin/python3)
+#   PIN       1 (default): the one-thread runs of a repeat pin both codes to the same CPU,
+#             number (repeat mod CPUs), with taskset: on a shared virtual machine the cores can
+#             differ in speed from minute to minute; 0: no pinning
 #   LAMMPS_VISCOUS  0 (default): LAMMPS undamped, as specified; f > 0: adds `fix viscous` with
 #             gamma = f x lightest mass / dt (stable for f < 1), which keeps the undamped packing from
 #             springing apart (and so from computing far fewer contacts than ours); see README.md
@@ -29,7 +32,7 @@ here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(cd "$here/.." && pwd)"
 
 if [[ $# -lt 1 || $# -gt 3 || "$1" == "-h" || "$1" == "--help" ]]; then
-    sed -n '2,25p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
+    sed -n '2,28p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
     [[ $# -ge 1 && ( "$1" == "-h" || "$1" == "--help" ) ]] && exit 0
     exit 2
 fi
@@ -65,12 +68,19 @@ echo "compare_lammps: converting $packing -> $wd/$name.data" >&2
 "$py" "$here/lammps/csv_to_data.py" "$packing" "$wd/$name.data" > "$wd/packing.json"
 read -r kn skin < <("$py" -c 'import json,sys; d=json.load(open(sys.argv[1])); print(repr(d["kn_mean"]), repr(d["skin"]))' "$wd/packing.json")
 
+pin="${PIN:-1}"
+ncpu="$(nproc)"
+pin_for() { # threads rep -> taskset prefix (one thread only)
+    if [[ "$pin" == 1 && "$1" == 1 ]] && command -v taskset >/dev/null; then
+        echo "taskset -c $(( $2 % ncpu ))"
+    fi
+}
 run_ours() { # threads rep
-    "$dempnm" bench dem --packing "$packing" --steps "$steps" --threads "$1" \
+    $(pin_for "$1" "$2") "$dempnm" bench dem --packing "$packing" --steps "$steps" --threads "$1" \
         > "$wd/dempnm_t$1_r$2.json"
 }
 run_lammps() { # threads rep dt
-    OMP_NUM_THREADS=1 "$mpirun" $mpiflags -np "$1" "$lmp" -in "$input" -nocite -echo none \
+    OMP_NUM_THREADS=1 $(pin_for "$1" "$2") "$mpirun" $mpiflags -np "$1" "$lmp" -in "$input" -nocite -echo none \
         -var data "$wd/$name.data" -var kn "$kn" -var dt "$3" -var steps "$steps" \
         -var skin "$skin" -var viscous "$viscous" -log "$wd/lammps_t$1_r$2.log" -screen none
 }
@@ -134,6 +144,9 @@ for t in threads_list.split():
         "dempnm_psps_median": om,
         "lammps_psps_median": lm,
         "ratio_dempnm_over_lammps": om / lm,
+        # the runs alternate (ours, LAMMPS, ours, ...): the median of the ratios of each pair
+        "paired_ratio_median": statistics.median(
+            a["particle_steps_per_second"] / b["psps"] for a, b in zip(o, l)),
         "dempnm_psps": [x["particle_steps_per_second"] for x in o],
         "lammps_psps": [x["psps"] for x in l],
         "dempnm_contacts_per_particle": o[-1]["contacts_per_particle"],
@@ -147,14 +160,14 @@ n = pk["particles"]
 print(f"packing {packing}: {n} particles, Z0 = {pk['contacts_per_particle']:.2f}, "
       f"steps {steps}, repeats {repeats}, dt {dt:.4g} s, LAMMPS Kn {pk['kn_mean']:.4g} N/m "
       f"(our kn {pk['kn_min']:.4g}..{pk['kn_max']:.4g}), skin {pk['skin']:.4g} m")
-hdr = f"{'threads':>7}  {'dempnm [p-steps/s]':>19}  {'LAMMPS [p-steps/s]':>19}  {'ours/LAMMPS':>11}  {'Z ours/LAMMPS':>13}"
+hdr = f"{'threads':>7}  {'dempnm [p-steps/s]':>19}  {'LAMMPS [p-steps/s]':>19}  {'ours/LAMMPS':>11}  {'paired':>7}  {'Z ours/LAMMPS':>13}"
 print(hdr)
 print("-" * len(hdr))
 for r in rows:
     z = f"{r['dempnm_contacts_per_particle']:.2f}/{r['lammps_contacts_per_particle']:.2f}" \
         if r["lammps_contacts_per_particle"] is not None else "-"
     print(f"{r['threads']:>7}  {r['dempnm_psps_median']:>19.4g}  {r['lammps_psps_median']:>19.4g}  "
-          f"{r['ratio_dempnm_over_lammps']:>11.3f}  {z:>13}")
+          f"{r['ratio_dempnm_over_lammps']:>11.3f}  {r['paired_ratio_median']:>7.3f}  {z:>13}")
 if float(viscous) > 0:
     print(f"LAMMPS with fix viscous, gamma = {viscous} x lightest mass / dt (not like-for-like damping)")
 for r in rows:
