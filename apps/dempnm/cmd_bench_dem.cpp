@@ -7,9 +7,9 @@
 #include "dempnm/dem/dem_parameters.hpp"
 #include "dempnm/dem/measure.hpp"
 #include "dempnm/io/atomic_file.hpp"
+#include "dempnm/io/dem_output.hpp"
 #include "dempnm/io/json.hpp"
 #include "dempnm/io/packing_csv.hpp"
-#include "dempnm/io/dem_output.hpp"
 #include "dempnm/lab/specimen.hpp"
 
 #include <cstdio>
@@ -38,7 +38,8 @@ std::vector<double> parse_list(const std::string& text, const std::string& optio
         try {
             std::size_t used = 0;
             v.push_back(std::stod(item, &used));
-            if (used != item.size()) throw std::invalid_argument(item);
+            if (used != item.size())
+                throw std::invalid_argument(item);
         } catch (const std::exception&) {
             throw InputError(option + ": '" + item + "' is not a number (in '" + text + "')");
         }
@@ -78,7 +79,8 @@ void run_bench_dem(const BenchDemOptions& o) {
     } else {
         packing = generate_packing(o.generate, o.seed);
     }
-    if (!o.write_packing.empty()) io::write_packing_csv(o.write_packing, packing);
+    if (!o.write_packing.empty())
+        io::write_packing_csv(o.write_packing, packing);
 
     ParamSet params(dem::dem_schema());
     dem::System s;
@@ -86,7 +88,8 @@ void run_bench_dem(const BenchDemOptions& o) {
     const double density = dem::particle_density(params);
     Vec3 lo = packing.centres[0], hi = packing.centres[0];
     for (std::size_t k = 0; k < packing.size(); ++k) {
-        s.particles.add(packing.centres[k], packing.radii[k], density, static_cast<std::int64_t>(k));
+        s.particles.add(packing.centres[k], packing.radii[k], density,
+                        static_cast<std::int64_t>(k));
         lo = lo.cwiseMin(packing.centres[k] - Vec3::Constant(packing.radii[k]));
         hi = hi.cwiseMax(packing.centres[k] + Vec3::Constant(packing.radii[k]));
     }
@@ -143,8 +146,11 @@ void register_bench_dem(CLI::App& bench) {
     cmd->add_option("--packing", o->packing, "packing CSV (x,y,z,r); default: generate one")
         ->check(CLI::ExistingFile);
     cmd->add_option("--box", o->box, "walls xmin,ymin,zmin,xmax,ymax,zmax (default: bounding box)");
-    cmd->add_option("--steps", o->steps, "timed steps")->check(CLI::PositiveNumber)->capture_default_str();
-    cmd->add_option("--threads", o->threads, "OpenMP threads (0 = all cores)")->check(CLI::NonNegativeNumber);
+    cmd->add_option("--steps", o->steps, "timed steps")
+        ->check(CLI::PositiveNumber)
+        ->capture_default_str();
+    cmd->add_option("--threads", o->threads, "OpenMP threads (0 = all cores)")
+        ->check(CLI::NonNegativeNumber);
     cmd->add_option("--generate", o->generate,
                     "without --packing: spheres of the generated compressed packing")
         ->check(CLI::Range(std::int64_t{10}, std::int64_t{10000000}))

@@ -14,13 +14,27 @@ namespace {
 
 using V = __m512d;
 
-inline V splat(double x) { return _mm512_set1_pd(x); }
-inline V add(V a, V b) { return _mm512_add_pd(a, b); }
-inline V sub(V a, V b) { return _mm512_sub_pd(a, b); }
-inline V mul(V a, V b) { return _mm512_mul_pd(a, b); }
-inline V fma(V a, V b, V c) { return _mm512_fmadd_pd(a, b, c); }   // a b + c
-inline V fnma(V a, V b, V c) { return _mm512_fnmadd_pd(a, b, c); } // c − a b
-inline V dot(V ax, V ay, V az, V bx, V by, V bz) { return fma(ax, bx, fma(ay, by, mul(az, bz))); }
+inline V splat(double x) {
+    return _mm512_set1_pd(x);
+}
+inline V add(V a, V b) {
+    return _mm512_add_pd(a, b);
+}
+inline V sub(V a, V b) {
+    return _mm512_sub_pd(a, b);
+}
+inline V mul(V a, V b) {
+    return _mm512_mul_pd(a, b);
+}
+inline V fma(V a, V b, V c) {
+    return _mm512_fmadd_pd(a, b, c);
+} // a b + c
+inline V fnma(V a, V b, V c) {
+    return _mm512_fnmadd_pd(a, b, c);
+} // c − a b
+inline V dot(V ax, V ay, V az, V bx, V by, V bz) {
+    return fma(ax, bx, fma(ay, by, mul(az, bz)));
+}
 
 /// 1/√x: the 14-bit estimate and two Newton steps y ← y (3/2 − x y²/2) (relative error ~1e-16).
 inline V rsqrt(V x) {
@@ -75,14 +89,18 @@ inline Split3 load_records(const double* base, const Index* index, std::size_t c
         const std::size_t r = l < count ? 3 * static_cast<std::size_t>(index[l]) : 0;
         return _mm256_maskz_loadu_pd(0x7, base + r);
     };
-    const V z0 = _mm512_insertf64x4(_mm512_castpd256_pd512(at(0)), at(1), 1); // x0 y0 z0 . x1 y1 z1 .
-    const V z1 = _mm512_insertf64x4(_mm512_castpd256_pd512(at(2)), at(3), 1);
-    const V z2 = _mm512_insertf64x4(_mm512_castpd256_pd512(at(4)), at(5), 1);
-    const V z3 = _mm512_insertf64x4(_mm512_castpd256_pd512(at(6)), at(7), 1);
-    const V lo01 = _mm512_unpacklo_pd(z0, z1); // x0 x2 z0 z2 x1 x3 z1 z3
-    const V hi01 = _mm512_unpackhi_pd(z0, z1); // y0 y2 . . y1 y3 . .
-    const V lo23 = _mm512_unpacklo_pd(z2, z3);
-    const V hi23 = _mm512_unpackhi_pd(z2, z3);
+    // The all-ones-mask forms with an explicit (zero) source: the plain intrinsics of GCC 12 pass
+    // an undefined vector that -Wmaybe-uninitialized reports.
+    const V zero = _mm512_setzero_pd();
+    auto pair_of = [&](std::size_t l) { // records l, l + 1 in one vector: x y z . x y z .
+        const V low = _mm512_mask_insertf64x4(zero, 0xFF, zero, at(l), 0);
+        return _mm512_mask_insertf64x4(zero, 0xFF, low, at(l + 1), 1);
+    };
+    const V z0 = pair_of(0), z1 = pair_of(2), z2 = pair_of(4), z3 = pair_of(6);
+    const V lo01 = _mm512_mask_unpacklo_pd(zero, 0xFF, z0, z1); // x0 x2 z0 z2 x1 x3 z1 z3
+    const V hi01 = _mm512_mask_unpackhi_pd(zero, 0xFF, z0, z1); // y0 y2 . . y1 y3 . .
+    const V lo23 = _mm512_mask_unpacklo_pd(zero, 0xFF, z2, z3);
+    const V hi23 = _mm512_mask_unpackhi_pd(zero, 0xFF, z2, z3);
     const __m512i xs = _mm512_setr_epi64(0, 4, 1, 5, 8, 12, 9, 13);
     const __m512i zs = _mm512_setr_epi64(2, 6, 3, 7, 10, 14, 11, 15);
     return {_mm512_permutex2var_pd(lo01, xs, lo23), _mm512_permutex2var_pd(hi01, xs, hi23),
@@ -149,11 +167,12 @@ void linear_pair_forces_avx512(const PairKernelArgs& g, std::size_t first, std::
             mul(splat(1e-15), old2), _CMP_GT_OQ);
         if (turn != 0) {
             const V rho = mul(lost, recip(_mm512_mask_blend_pd(turn, splat(1.0), new2)));
-            V keep = fma(rho, fma(rho, fma(rho, splat(0.0625), splat(-0.125)), splat(0.5)), splat(1.0));
+            V keep =
+                fma(rho, fma(rho, fma(rho, splat(0.0625), splat(-0.125)), splat(0.5)), splat(1.0));
             const __mmask8 large = _mm512_mask_cmp_pd_mask(turn, rho, splat(1e-4), _CMP_GT_OQ);
             if (large != 0)
-                keep = _mm512_mask_sqrt_pd(keep, large,
-                                           _mm512_mask_div_pd(keep, large, old2, new2));
+                keep =
+                    _mm512_mask_sqrt_pd(keep, large, _mm512_mask_div_pd(keep, large, old2, new2));
             sx = _mm512_mask_mul_pd(sx, turn, sx, keep);
             sy = _mm512_mask_mul_pd(sy, turn, sy, keep);
             sz = _mm512_mask_mul_pd(sz, turn, sz, keep);
@@ -181,7 +200,8 @@ void linear_pair_forces_avx512(const PairKernelArgs& g, std::size_t first, std::
         store3(g.force + 3 * k, live3, _mm512_maskz_mov_pd(touch, fnma(fn, nx, sx)),
                _mm512_maskz_mov_pd(touch, fnma(fn, ny, sy)),
                _mm512_maskz_mov_pd(touch, fnma(fn, nz, sz)));
-        store3(g.moment_arm + 3 * k, live3, _mm512_maskz_mov_pd(touch, _mm512_fmsub_pd(ny, sz, mul(nz, sy))),
+        store3(g.moment_arm + 3 * k, live3,
+               _mm512_maskz_mov_pd(touch, _mm512_fmsub_pd(ny, sz, mul(nz, sy))),
                _mm512_maskz_mov_pd(touch, _mm512_fmsub_pd(nz, sx, mul(nx, sz))),
                _mm512_maskz_mov_pd(touch, _mm512_fmsub_pd(nx, sy, mul(ny, sx))));
         _mm512_mask_storeu_pd(g.overlap + k, live, _mm512_maskz_mov_pd(touch, overlap));
@@ -204,7 +224,8 @@ void linear_pair_forces_portable(const PairKernelArgs& g, std::size_t first, std
         const Index a = 3 * g.i[k];
         const Index b = 3 * g.j[k];
         const double ra = rad[g.i[k]], rb = rad[g.j[k]];
-        const double dx = pos[b] - pos[a], dy = pos[b + 1] - pos[a + 1], dz = pos[b + 2] - pos[a + 2];
+        const double dx = pos[b] - pos[a], dy = pos[b + 1] - pos[a + 1],
+                     dz = pos[b + 2] - pos[a + 2];
         const double rs = ra + rb;
         const double d2 = dx * dx + dy * dy + dz * dz;
         const bool touch = d2 < rs * rs;
@@ -264,6 +285,5 @@ void linear_pair_forces(const PairKernelArgs& args, std::size_t first, std::size
     linear_pair_forces_portable(args, first, last);
 #endif
 }
-
 
 } // namespace dempnm::dem

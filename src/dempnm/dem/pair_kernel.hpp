@@ -25,15 +25,15 @@ struct PairKernelArgs {
     const Index* i = nullptr;
     const Index* j = nullptr;
     const double* normal_stiffness = nullptr;
-    double* shear = nullptr;      ///< in: spring of the last step; out: updated (x, y, z interleaved)
-    double* force = nullptr;      ///< out: force on i (x, y, z interleaved)
+    double* shear = nullptr; ///< in: spring of the last step; out: updated (x, y, z interleaved)
+    double* force = nullptr; ///< out: force on i (x, y, z interleaved)
     double* moment_arm = nullptr; ///< out: n × F_shear (x, y, z interleaved)
     double* overlap = nullptr;    ///< out: overlap, 0 when not in contact
     std::size_t pairs = 0;
     // law
-    double friction = 0.0;      ///< μ
-    double shear_ratio = 0.0;   ///< ks / kn
-    double dt = 0.0;            ///< [s]
+    double friction = 0.0;    ///< μ
+    double shear_ratio = 0.0; ///< ks / kn
+    double dt = 0.0;          ///< [s]
 };
 
 /// Pairs per group: thread shares are whole groups.

@@ -55,7 +55,8 @@ Grid make_grid(const ParticleStore& ps, double skin) {
         g.nx = std::max(1, static_cast<int>(ext.x() / g.cell) + 1);
         g.ny = std::max(1, static_cast<int>(ext.y() / g.cell) + 1);
         g.nz = std::max(1, static_cast<int>(ext.z() / g.cell) + 1);
-        if (static_cast<double>(g.count()) <= max_cells) break;
+        if (static_cast<double>(g.count()) <= max_cells)
+            break;
         g.cell *= 1.5;
     }
     return g;
@@ -71,7 +72,8 @@ void bin_particles(const ParticleStore& ps, const Grid& g, std::vector<int>& cel
         cell_of[p] = g.index(ps.position[p]);
         ++cell_begin[static_cast<std::size_t>(cell_of[p]) + 1];
     }
-    for (std::size_t c = 0; c < g.count(); ++c) cell_begin[c + 1] += cell_begin[c];
+    for (std::size_t c = 0; c < g.count(); ++c)
+        cell_begin[c + 1] += cell_begin[c];
     cell_particles.resize(n);
     std::vector<Index> fill(cell_begin.begin(), cell_begin.end() - 1);
     for (std::size_t p = 0; p < n; ++p)
@@ -84,8 +86,10 @@ void carry_wall_history(WallContacts& wc, std::vector<Index> fresh) {
     std::vector<Vec3> shear(fresh.size(), Vec3::Zero());
     std::size_t a = 0;
     for (std::size_t b = 0; b < fresh.size(); ++b) {
-        while (a < wc.particle.size() && wc.particle[a] < fresh[b]) ++a;
-        if (a < wc.particle.size() && wc.particle[a] == fresh[b]) shear[b] = wc.shear[a];
+        while (a < wc.particle.size() && wc.particle[a] < fresh[b])
+            ++a;
+        if (a < wc.particle.size() && wc.particle[a] == fresh[b])
+            shear[b] = wc.shear[a];
     }
     wc.particle = std::move(fresh);
     wc.shear = std::move(shear);
@@ -96,9 +100,11 @@ void carry_wall_history(WallContacts& wc, std::vector<Index> fresh) {
 } // namespace
 
 double System::skin() const {
-    if (neighbours.skin > 0.0) return neighbours.skin;
+    if (neighbours.skin > 0.0)
+        return neighbours.skin;
     double rmin = particles.radius.empty() ? 1.0 : particles.radius[0];
-    for (double r : particles.radius) rmin = std::min(rmin, r);
+    for (double r : particles.radius)
+        rmin = std::min(rmin, r);
     return 0.3 * rmin;
 }
 
@@ -129,7 +135,8 @@ void System::rebuild_neighbours() {
     if (neighbours.resort_interval > 0 && rebuild_count % neighbours.resort_interval == 0) {
         std::vector<Index> order(cell_particles); // cell-major, index order inside a cell
         std::vector<Index> inverse(n);
-        for (std::size_t k = 0; k < n; ++k) inverse[static_cast<std::size_t>(order[k])] = static_cast<Index>(k);
+        for (std::size_t k = 0; k < n; ++k)
+            inverse[static_cast<std::size_t>(order[k])] = static_cast<Index>(k);
         particles.permute(order);
         for (std::size_t k = 0; k < old_i.size(); ++k) {
             Index a = inverse[static_cast<std::size_t>(old_i[k])];
@@ -157,14 +164,17 @@ void System::rebuild_neighbours() {
         old_j.swap(sj);
         old_shear.swap(ss);
         for (auto& w : planes)
-            for (auto& p : w.contacts.particle) p = inverse[static_cast<std::size_t>(p)];
+            for (auto& p : w.contacts.particle)
+                p = inverse[static_cast<std::size_t>(p)];
         for (auto& c : cylinders)
-            for (auto& p : c.contacts.particle) p = inverse[static_cast<std::size_t>(p)];
+            for (auto& p : c.contacts.particle)
+                p = inverse[static_cast<std::size_t>(p)];
         auto resort_wall = [](WallContacts& wc) {
             std::vector<std::size_t> id(wc.particle.size());
             std::iota(id.begin(), id.end(), std::size_t{0});
-            std::sort(id.begin(), id.end(),
-                      [&](std::size_t x, std::size_t y) { return wc.particle[x] < wc.particle[y]; });
+            std::sort(id.begin(), id.end(), [&](std::size_t x, std::size_t y) {
+                return wc.particle[x] < wc.particle[y];
+            });
             WallContacts out;
             for (std::size_t k : id) {
                 out.particle.push_back(wc.particle[k]);
@@ -172,13 +182,17 @@ void System::rebuild_neighbours() {
             }
             wc = std::move(out);
         };
-        for (auto& w : planes) resort_wall(w.contacts);
-        for (auto& c : cylinders) resort_wall(c.contacts);
+        for (auto& w : planes)
+            resort_wall(w.contacts);
+        for (auto& c : cylinders)
+            resort_wall(c.contacts);
         bin_particles(particles, grid, cell_of, cell_begin, cell_particles);
     }
     std::vector<Index> old_begin(n + 1, 0);
-    for (Index a : old_i) ++old_begin[static_cast<std::size_t>(a) + 1];
-    for (std::size_t p = 0; p < n; ++p) old_begin[p + 1] += old_begin[p];
+    for (Index a : old_i)
+        ++old_begin[static_cast<std::size_t>(a) + 1];
+    for (std::size_t p = 0; p < n; ++p)
+        old_begin[p + 1] += old_begin[p];
 
     // Candidate pairs, built per contiguous chunk of particles and concatenated in order: the list
     // is sorted by (i, j) whatever the thread count.
@@ -207,12 +221,15 @@ void System::rebuild_neighbours() {
             for (int z = std::max(0, cz - 1); z <= std::min(grid.nz - 1, cz + 1); ++z)
                 for (int y = std::max(0, cy - 1); y <= std::min(grid.ny - 1, cy + 1); ++y)
                     for (int x = std::max(0, cx - 1); x <= std::min(grid.nx - 1, cx + 1); ++x) {
-                        const std::size_t c = static_cast<std::size_t>((z * grid.ny + y) * grid.nx + x);
+                        const std::size_t c =
+                            static_cast<std::size_t>((z * grid.ny + y) * grid.nx + x);
                         for (Index q = cell_begin[c]; q < cell_begin[c + 1]; ++q) {
                             const Index b = cell_particles[static_cast<std::size_t>(q)];
-                            if (static_cast<std::size_t>(b) <= a) continue;
+                            if (static_cast<std::size_t>(b) <= a)
+                                continue;
                             const double reach = rad[a] + rad[static_cast<std::size_t>(b)] + sk;
-                            if ((pos[static_cast<std::size_t>(b)] - xa).squaredNorm() < reach * reach)
+                            if ((pos[static_cast<std::size_t>(b)] - xa).squaredNorm() <
+                                reach * reach)
                                 local.push_back(b);
                         }
                     }
@@ -223,10 +240,12 @@ void System::rebuild_neighbours() {
     }
     PairList pl;
     pl.first_begin.assign(n + 1, 0);
-    for (std::size_t p = 0; p < n; ++p) pl.first_begin[p + 1] = pl.first_begin[p] + count[p];
+    for (std::size_t p = 0; p < n; ++p)
+        pl.first_begin[p + 1] = pl.first_begin[p] + count[p];
     const std::size_t np = static_cast<std::size_t>(pl.first_begin[n]);
     pl.j.reserve(np);
-    for (const auto& c : chunk_j) pl.j.insert(pl.j.end(), c.begin(), c.end());
+    for (const auto& c : chunk_j)
+        pl.j.insert(pl.j.end(), c.begin(), c.end());
     pl.i.resize(np);
     pl.shear.assign(np, Vec3::Zero());
     pl.force.assign(np, Vec3::Zero());
@@ -241,17 +260,20 @@ void System::rebuild_neighbours() {
             const std::size_t kk = static_cast<std::size_t>(k);
             pl.i[kk] = static_cast<Index>(a);
             const Index b = pl.j[kk];
-            pl.normal_stiffness[kk] =
-                pair_normal_stiffness(contact.youngs_modulus, rad[a], rad[static_cast<std::size_t>(b)]);
-            while (q < qend && old_j[static_cast<std::size_t>(q)] < b) ++q;
+            pl.normal_stiffness[kk] = pair_normal_stiffness(contact.youngs_modulus, rad[a],
+                                                            rad[static_cast<std::size_t>(b)]);
+            while (q < qend && old_j[static_cast<std::size_t>(q)] < b)
+                ++q;
             if (q < qend && old_j[static_cast<std::size_t>(q)] == b)
                 pl.shear[kk] = old_shear[static_cast<std::size_t>(q)];
         }
     }
     // Second-occurrence CSR (pairs where p is j), in ascending pair order.
     pl.second_begin.assign(n + 1, 0);
-    for (Index b : pl.j) ++pl.second_begin[static_cast<std::size_t>(b) + 1];
-    for (std::size_t p = 0; p < n; ++p) pl.second_begin[p + 1] += pl.second_begin[p];
+    for (Index b : pl.j)
+        ++pl.second_begin[static_cast<std::size_t>(b) + 1];
+    for (std::size_t p = 0; p < n; ++p)
+        pl.second_begin[p + 1] += pl.second_begin[p];
     pl.second_pairs.resize(np);
     {
         std::vector<Index> fill(pl.second_begin.begin(), pl.second_begin.end() - 1);
@@ -265,7 +287,8 @@ void System::rebuild_neighbours() {
     for (auto& w : planes) {
         std::vector<Index> fresh;
         for (std::size_t p = 0; p < n; ++p)
-            if ((pos[p] - w.point).dot(w.normal) - rad[p] < sk) fresh.push_back(static_cast<Index>(p));
+            if ((pos[p] - w.point).dot(w.normal) - rad[p] < sk)
+                fresh.push_back(static_cast<Index>(p));
         carry_wall_history(w.contacts, std::move(fresh));
         w.displacement_since_build = Vec3::Zero();
     }
@@ -273,7 +296,8 @@ void System::rebuild_neighbours() {
         std::vector<Index> fresh;
         for (std::size_t p = 0; p < n; ++p) {
             const double rho = std::hypot(pos[p].x() - c.cx, pos[p].y() - c.cy);
-            if (c.radius - rho - rad[p] < sk) fresh.push_back(static_cast<Index>(p));
+            if (c.radius - rho - rad[p] < sk)
+                fresh.push_back(static_cast<Index>(p));
         }
         carry_wall_history(c.contacts, std::move(fresh));
         c.radius_at_build = c.radius;
@@ -287,19 +311,25 @@ void System::rebuild_neighbours() {
 }
 
 bool System::needs_rebuild() {
-    if (!list_valid || position_at_build.size() != particles.size()) return true;
-    if (!(skin_cache_ > 0.0)) skin_cache_ = skin(); // radii and skin do not change between builds
+    if (!list_valid || position_at_build.size() != particles.size())
+        return true;
+    if (!(skin_cache_ > 0.0))
+        skin_cache_ = skin(); // radii and skin do not change between builds
     const double sk = skin_cache_;
     const double d = std::sqrt(max_displacement2_);
-    if (2.0 * d > sk) return true;
+    if (2.0 * d > sk)
+        return true;
     double wall = 0.0;
-    for (const auto& w : planes) wall = std::max(wall, std::abs(w.displacement_since_build.dot(w.normal)));
-    for (const auto& c : cylinders) wall = std::max(wall, std::abs(c.radius - c.radius_at_build));
+    for (const auto& w : planes)
+        wall = std::max(wall, std::abs(w.displacement_since_build.dot(w.normal)));
+    for (const auto& c : cylinders)
+        wall = std::max(wall, std::abs(c.radius - c.radius_at_build));
     return d + wall > sk;
 }
 
 void System::ensure_list() {
-    if (needs_rebuild()) rebuild_neighbours();
+    if (needs_rebuild())
+        rebuild_neighbours();
     // A System restored from a checkpoint (or copied piecewise) has a valid list but no scratch
     // arrays yet; they are all zero between steps, so sizing them here keeps a restart exact.
     if (ext_force_.size() != particles.size()) {
@@ -310,7 +340,8 @@ void System::ensure_list() {
 
 double System::critical_timestep() const {
     const std::size_t n = particles.size();
-    if (n == 0) return 0.0;
+    if (n == 0)
+        return 0.0;
     // Per particle: K = Σ (kn + (1 + m r²/I) ks) over its contacts, the stiffest mode of each
     // contact (normal, and tangential with rotation). dt = safety·√2·min sqrt(m_inertial/K)
     // (model-brief §4.4; √2 from the two-body/Gershgorin bound).
@@ -348,7 +379,8 @@ double System::critical_timestep() const {
         double kp = k[p];
         if (kp <= 0.0) // a free particle: assume one contact with an equal sphere
             kp = pair_normal_stiffness(contact.youngs_modulus, particles.radius[p],
-                                       particles.radius[p]) * (1.0 + shear_factor);
+                                       particles.radius[p]) *
+                 (1.0 + shear_factor);
         best = std::min(best, particles.mass[p] * integrator.density_scale / kp);
     }
     return integrator.timestep_safety * std::sqrt(2.0 * best);
@@ -386,8 +418,9 @@ void System::compute_wall_contacts(Index p_first, Index p_last) {
     auto run_of = [&](const WallContacts& wc) {
         const auto lo = std::lower_bound(wc.particle.begin(), wc.particle.end(), p_first);
         const auto hi = std::lower_bound(lo, wc.particle.end(), p_last);
-        return std::pair<std::size_t, std::size_t>(static_cast<std::size_t>(lo - wc.particle.begin()),
-                                                   static_cast<std::size_t>(hi - wc.particle.begin()));
+        return std::pair<std::size_t, std::size_t>(
+            static_cast<std::size_t>(lo - wc.particle.begin()),
+            static_cast<std::size_t>(hi - wc.particle.begin()));
     };
     for (auto& w : planes) {
         auto& wc = w.contacts;
@@ -422,7 +455,8 @@ void System::wall_resultants() {
         double fn = 0.0;
         int count = 0;
         for (std::size_t c = 0; c < wc.particle.size(); ++c) {
-            if (wc.overlap[c] <= 0.0) continue;
+            if (wc.overlap[c] <= 0.0)
+                continue;
             total -= wc.force[c];
             fn += kn * wc.overlap[c];
             ++count;
@@ -437,7 +471,8 @@ void System::wall_resultants() {
         double fn = 0.0;
         int count = 0;
         for (std::size_t c = 0; c < wc.particle.size(); ++c) {
-            if (wc.overlap[c] <= 0.0) continue;
+            if (wc.overlap[c] <= 0.0)
+                continue;
             fn += kn * wc.overlap[c];
             ++count;
         }
@@ -485,7 +520,8 @@ void System::forces_and_update() {
         compute_wall_contacts(static_cast<Index>(p0), static_cast<Index>(p1));
         const auto [g0, g1] = share(groups, t, team);
         const std::size_t first = g0 * pair_group, last = std::min(np, g1 * pair_group);
-        if (first < last) linear_pair_forces(args, first, last);
+        if (first < last)
+            linear_pair_forces(args, first, last);
     };
     auto update = [&](std::size_t t, std::size_t team) {
         const auto [p0, p1] = share(n, t, team);
@@ -494,7 +530,8 @@ void System::forces_and_update() {
     using Clock = std::chrono::steady_clock;
     Clock::time_point mark = profile_phases ? Clock::now() : Clock::time_point{};
     auto lap = [&](double& into) {
-        if (!profile_phases) return;
+        if (!profile_phases)
+            return;
         const Clock::time_point now = Clock::now();
         into += std::chrono::duration<double>(now - mark).count();
         mark = now;
@@ -506,7 +543,8 @@ void System::forces_and_update() {
             const auto t = static_cast<std::size_t>(omp_get_thread_num());
             contacts(t, team);
 #pragma omp barrier
-            if (t == 0) lap(phase_seconds.contacts);
+            if (t == 0)
+                lap(phase_seconds.contacts);
             update(t, team);
         }
         lap(phase_seconds.integrate);
@@ -515,8 +553,10 @@ void System::forces_and_update() {
         contacts(static_cast<std::size_t>(omp_get_thread_num()),
                  static_cast<std::size_t>(omp_get_num_threads()));
         lap(phase_seconds.contacts);
-        for (ForceHook* h : hooks_) h->add_particle_forces(particles, ext_force_, ext_torque_);
-        for (ForceHook* h : hooks_) h->add_pair_forces(particles, pairs);
+        for (ForceHook* h : hooks_)
+            h->add_particle_forces(particles, ext_force_, ext_torque_);
+        for (ForceHook* h : hooks_)
+            h->add_pair_forces(particles, pairs);
         lap(phase_seconds.hooks);
 #pragma omp parallel num_threads(team_max) if (parallel)
         update(static_cast<std::size_t>(omp_get_thread_num()),
@@ -551,7 +591,8 @@ double System::integrate_range(std::size_t p_first, std::size_t p_last) {
     const std::uint8_t* fixed = particles.fixed.data();
     const double alpha = integrator.local_damping;
     const double scale = integrator.density_scale;
-    const double gx = integrator.gravity.x(), gy = integrator.gravity.y(), gz = integrator.gravity.z();
+    const double gx = integrator.gravity.x(), gy = integrator.gravity.y(),
+                 gz = integrator.gravity.z();
     const double h = dt;
     double max_d2 = 0.0;
     for (std::size_t p = p_first; p < p_last; ++p) {
@@ -618,11 +659,12 @@ void System::update_walls() {
     const double kn = wall_contact.normal_stiffness;
     for (auto& w : planes) {
         if (w.control == WallControl::servo) {
-            // v = G (F_target − F_contact) along the inward normal, G = α/(K_c dt) (PFC wall servo).
+            // v = G (F_target − F_contact) along the inward normal, G = α/(K_c dt) (PFC wall
+            // servo).
             const double target = w.servo.target_stress * w.area;
             const double gain = w.servo.gain / (std::max(w.stiffness, kn) * dt);
-            const double v = std::clamp(gain * (target - w.normal_force), -w.servo.max_speed,
-                                        w.servo.max_speed);
+            const double v =
+                std::clamp(gain * (target - w.normal_force), -w.servo.max_speed, w.servo.max_speed);
             w.velocity = v * w.normal;
         }
         w.point += dt * w.velocity;
@@ -640,14 +682,15 @@ void System::update_walls() {
 }
 
 void System::step() {
-    if (particles.size() == 0) return;
+    if (particles.size() == 0)
+        return;
     using Clock = std::chrono::steady_clock;
     const Clock::time_point start = profile_phases ? Clock::now() : Clock::time_point{};
     ensure_list();
     if (integrator.fixed_timestep > 0.0)
         dt = integrator.fixed_timestep;
-    else if (dt <= 0.0 || (integrator.timestep_interval > 0 &&
-                           step_count % integrator.timestep_interval == 0))
+    else if (dt <= 0.0 ||
+             (integrator.timestep_interval > 0 && step_count % integrator.timestep_interval == 0))
         dt = critical_timestep();
     if (profile_phases)
         phase_seconds.neighbours += std::chrono::duration<double>(Clock::now() - start).count();
@@ -658,7 +701,8 @@ void System::step() {
 }
 
 void System::run(std::int64_t n) {
-    for (std::int64_t s = 0; s < n; ++s) step();
+    for (std::int64_t s = 0; s < n; ++s)
+        step();
 }
 
 } // namespace dempnm::dem

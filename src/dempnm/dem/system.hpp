@@ -85,8 +85,8 @@ class System {
     bool needs_rebuild();
     std::vector<ForceHook*> hooks_;
     std::vector<Vec3> ext_force_, ext_torque_; ///< wall and hook forces of the current step
-    double max_displacement2_ = 0.0; ///< max |x − x_build|² after the last step
-    double skin_cache_ = 0.0;        ///< skin() of the last build (0: not known yet)
+    double max_displacement2_ = 0.0;           ///< max |x − x_build|² after the last step
+    double skin_cache_ = 0.0;                  ///< skin() of the last build (0: not known yet)
 
   public:
     /// Largest displacement since the last Verlet build squared [m²] (checkpointed).

@@ -21,11 +21,13 @@ struct WeightAndPull : ForceHook {
     double pull = 0.0;
     void add_particle_forces(const ParticleStore& ps, std::span<Vec3> force,
                              std::span<Vec3>) override {
-        for (std::size_t p = 0; p < ps.size(); ++p) force[p] += ps.mass[p] * g;
+        for (std::size_t p = 0; p < ps.size(); ++p)
+            force[p] += ps.mass[p] * g;
     }
     void add_pair_forces(const ParticleStore& ps, PairList& pairs) override {
         for (std::size_t k = 0; k < pairs.size(); ++k) {
-            if (!pairs.in_contact(k)) continue;
+            if (!pairs.in_contact(k))
+                continue;
             const Vec3 d = ps.position[static_cast<std::size_t>(pairs.j[k])] -
                            ps.position[static_cast<std::size_t>(pairs.i[k])];
             pairs.force[k] += pull * d.normalized();

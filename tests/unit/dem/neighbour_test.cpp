@@ -135,7 +135,7 @@ TEST(Neighbours, ThreadCountDoesNotChangeResults) {
     const int saved = omp_get_max_threads();
     auto run = [](int threads) {
         omp_set_num_threads(threads);
-        System s = dempnm::test::mould(); // cylinder and plane walls, servos, friction, gravity
+        System s = dempnm::test::mould();    // cylinder and plane walls, servos, friction, gravity
         s.neighbours.parallel_min_items = 0; // every loop in parallel, however short
         s.run(80);
         return s;

@@ -65,7 +65,8 @@ Case make_case(int pairs, std::uint64_t seed) {
         c.rad.push_back(ra);
         c.rad.push_back(rb);
         for (int p = 0; p < 2; ++p) {
-            c.vel.emplace_back(rng.uniform(-1e-2, 1e-2), rng.uniform(-1e-2, 1e-2), rng.uniform(-1e-2, 1e-2));
+            c.vel.emplace_back(rng.uniform(-1e-2, 1e-2), rng.uniform(-1e-2, 1e-2),
+                               rng.uniform(-1e-2, 1e-2));
             c.omg.emplace_back(rng.uniform(-10, 10), rng.uniform(-10, 10), rng.uniform(-10, 10));
         }
         c.i.push_back(static_cast<Index>(2 * k));
@@ -78,8 +79,10 @@ Case make_case(int pairs, std::uint64_t seed) {
         const double fn = kn * std::max(0.0, -gap);
         const double tilt = kind == 2 ? 1e-5 : kind == 3 ? 0.3 : 0.0;
         const double size = kind == 4 ? 3.0 * c.mu * fn : 0.2 * c.mu * fn; // kind 4 slides
-        Vec3 s = kind == 1 || kind == 0 ? Vec3::Zero() : Vec3(size * (std::cos(tilt) * t + std::sin(tilt) * n));
-        if (kind == 0) s = Vec3(1.0, 2.0, 3.0); // left over from a contact that has just opened
+        Vec3 s = kind == 1 || kind == 0 ? Vec3::Zero()
+                                        : Vec3(size * (std::cos(tilt) * t + std::sin(tilt) * n));
+        if (kind == 0)
+            s = Vec3(1.0, 2.0, 3.0); // left over from a contact that has just opened
         c.shear.push_back(s);
     }
     c.force.assign(c.i.size(), Vec3::Constant(7.0));
@@ -88,7 +91,8 @@ Case make_case(int pairs, std::uint64_t seed) {
     return c;
 }
 
-void expect_matches_reference(Case c, void (*kernel)(const PairKernelArgs&, std::size_t, std::size_t),
+void expect_matches_reference(Case c,
+                              void (*kernel)(const PairKernelArgs&, std::size_t, std::size_t),
                               const char* name) {
     const Case before = c;
     kernel(c.args(), 0, c.i.size());
