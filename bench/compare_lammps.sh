@@ -16,23 +16,27 @@
 #   WORKDIR   where the data file, the logs and summary.json go
 #             (default: build/compare_lammps/<packing name>)
 #   PYTHON    python 3               (default: /usr/bin/python3)
+#   SQUEEZE   0.005 (default): the walls of both codes moved in by that fraction of the
+#             packing's bounding box, which holds a compressed packing at 5-6 contacts per
+#             particle; 0: walls on the bounding box (the packing is released, ~2.5 contacts)
+#   WARMUP    untimed steps before the timed ones (default 5000: the squeezed packing settles)
 #   PIN       1 (default): the one-thread runs of a repeat pin both codes to the same CPU,
 #             number (repeat mod CPUs), with taskset: on a shared virtual machine the cores can
 #             differ in speed from minute to minute; 0: no pinning
-#   LAMMPS_VISCOUS  0 (default): LAMMPS undamped, as specified; f > 0: adds `fix viscous` with
-#             gamma = f x lightest mass / dt (stable for f < 1), which keeps the undamped packing from
-#             springing apart (and so from computing far fewer contacts than ours); see README.md
+#   LAMMPS_VISCOUS  0.25 (default): LAMMPS gets `fix viscous` with gamma = f x lightest
+#             mass / dt (stable for f < 1), in place of the local damping it lacks; without it the
+#             packing rings and does not keep the contacts ours keeps; 0: undamped (bench/README.md)
 #
 # Prints a table and one JSON line (also written to WORKDIR/summary.json). LAMMPS particle-steps
 # per second = atoms x steps / the "Loop time" of the timed run; ours = its JSON
-# particle_steps_per_second. Both leave 50 warm-up steps untimed.
+# particle_steps_per_second. Both leave WARMUP steps untimed.
 set -euo pipefail
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(cd "$here/.." && pwd)"
 
 if [[ $# -lt 1 || $# -gt 3 || "$1" == "-h" || "$1" == "--help" ]]; then
-    sed -n '2,28p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
+    sed -n '2,32p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
     [[ $# -ge 1 && ( "$1" == "-h" || "$1" == "--help" ) ]] && exit 0
     exit 2
 fi
@@ -48,7 +52,7 @@ lmp="${LMP:-lmp}"
 mpirun="${MPIRUN:-mpirun}"
 py="${PYTHON:-/usr/bin/python3}"
 threads_list="${THREADS:-1 2}"
-viscous="${LAMMPS_VISCOUS:-0}"
+viscous="${LAMMPS_VISCOUS:-0.25}"
 mpiflags="${MPIRUN_FLAGS:---bind-to none}"
 [[ "$(id -u)" == 0 ]] && mpiflags="--allow-run-as-root $mpiflags"
 mpiflags="--oversubscribe $mpiflags"
@@ -69,6 +73,8 @@ echo "compare_lammps: converting $packing -> $wd/$name.data" >&2
 read -r kn skin < <("$py" -c 'import json,sys; d=json.load(open(sys.argv[1])); print(repr(d["kn_mean"]), repr(d["skin"]))' "$wd/packing.json")
 
 pin="${PIN:-1}"
+squeeze="${SQUEEZE:-0.005}"
+warmup="${WARMUP:-5000}"
 ncpu="$(nproc)"
 pin_for() { # threads rep -> taskset prefix (one thread only)
     if [[ "$pin" == 1 && "$1" == 1 ]] && command -v taskset >/dev/null; then
@@ -77,12 +83,13 @@ pin_for() { # threads rep -> taskset prefix (one thread only)
 }
 run_ours() { # threads rep
     $(pin_for "$1" "$2") "$dempnm" bench dem --packing "$packing" --steps "$steps" --threads "$1" \
+        --squeeze "$squeeze" --warmup "$warmup" \
         > "$wd/dempnm_t$1_r$2.json"
 }
 run_lammps() { # threads rep dt
     OMP_NUM_THREADS=1 $(pin_for "$1" "$2") "$mpirun" $mpiflags -np "$1" "$lmp" -in "$input" -nocite -echo none \
         -var data "$wd/$name.data" -var kn "$kn" -var dt "$3" -var steps "$steps" \
-        -var skin "$skin" -var viscous "$viscous" -log "$wd/lammps_t$1_r$2.log" -screen none
+        -var skin "$skin" -var viscous "$viscous" -var squeeze "$squeeze" -var warmup "$warmup" -log "$wd/lammps_t$1_r$2.log" -screen none
 }
 
 # Our timestep (automatic) is read from our first run and given to LAMMPS.
@@ -101,9 +108,9 @@ for t in $threads_list; do
     done
 done
 
-"$py" - "$wd" "$packing" "$steps" "$repeats" "$dt" "$threads_list" "$viscous" <<'EOF'
+"$py" - "$wd" "$packing" "$steps" "$repeats" "$dt" "$threads_list" "$viscous" "$squeeze" "$warmup" <<'EOF'
 import json, re, statistics, sys
-wd, packing, steps, repeats, dt, threads_list, viscous = sys.argv[1:8]
+wd, packing, steps, repeats, dt, threads_list, viscous, squeeze, warmup = sys.argv[1:10]
 steps, repeats, dt = int(steps), int(repeats), float(dt)
 pk = json.load(open(f"{wd}/packing.json"))
 
@@ -157,7 +164,8 @@ for t in threads_list.split():
     })
 
 n = pk["particles"]
-print(f"packing {packing}: {n} particles, Z0 = {pk['contacts_per_particle']:.2f}, "
+print(f"packing {packing}: {n} particles, squeeze {squeeze}, warm-up {warmup} steps, "
+      f"Z0 = {pk['contacts_per_particle']:.2f}, "
       f"steps {steps}, repeats {repeats}, dt {dt:.4g} s, LAMMPS Kn {pk['kn_mean']:.4g} N/m "
       f"(our kn {pk['kn_min']:.4g}..{pk['kn_max']:.4g}), skin {pk['skin']:.4g} m")
 hdr = f"{'threads':>7}  {'dempnm [p-steps/s]':>19}  {'LAMMPS [p-steps/s]':>19}  {'ours/LAMMPS':>11}  {'paired':>7}  {'Z ours/LAMMPS':>13}"
@@ -178,7 +186,7 @@ for r in rows:
               "so the ratio is not like-for-like (fewer STEPS, or LAMMPS_VISCOUS, see README.md)")
 summary = {"benchmark": "dem_vs_lammps", "packing": packing, "particles": n, "steps": steps,
            "repeats": repeats, "timestep_s": dt, "lammps_kn": pk["kn_mean"], "skin": pk["skin"],
-           "lammps_viscous": float(viscous),
+           "lammps_viscous": float(viscous), "squeeze": float(squeeze), "warmup": int(warmup),
            "results": rows}
 line = json.dumps(summary)
 open(f"{wd}/summary.json", "w").write(line + "\n")

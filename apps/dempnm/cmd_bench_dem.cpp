@@ -28,6 +28,8 @@ struct BenchDemOptions {
     std::string write_packing;
     std::int64_t seed = 1;
     bool phases = false;
+    double squeeze = 0.0;
+    std::int64_t warmup = 50;
 };
 
 std::vector<double> parse_list(const std::string& text, const std::string& option, std::size_t n) {
@@ -98,6 +100,11 @@ void run_bench_dem(const BenchDemOptions& o) {
         lo = Vec3(b[0], b[1], b[2]);
         hi = Vec3(b[3], b[4], b[5]);
     }
+    // --squeeze: the walls moved in by that fraction of the box size (half on each side), so that
+    // the packing is held compressed (5–6 contacts per particle) instead of being released.
+    const Vec3 inset = 0.5 * o.squeeze * (hi - lo);
+    lo += inset;
+    hi -= inset;
     for (int d = 0; d < 3; ++d) {
         dem::PlaneWall a, b;
         a.point = lo;
@@ -108,7 +115,7 @@ void run_bench_dem(const BenchDemOptions& o) {
         s.planes.push_back(b);
     }
     // Warm-up: the first Verlet build, the timestep and the first steps are not timed.
-    s.run(50);
+    s.run(o.warmup);
     const auto cc0 = dem::count_contacts(s);
     const std::int64_t rebuilds0 = s.rebuild_count;
     s.profile_phases = o.phases;
@@ -126,6 +133,8 @@ void run_bench_dem(const BenchDemOptions& o) {
         .add("contacts_per_particle_start", cc0.coordination)
         .add("verlet_pairs_per_particle", static_cast<double>(s.pairs.size()) / n)
         .add("rebuilds", s.rebuild_count - rebuilds0)
+        .add("squeeze", o.squeeze)
+        .add("warmup_steps", o.warmup)
         .add("timestep_s", s.dt)
         .add("seconds", seconds)
         .add("particle_steps_per_second", n * static_cast<double>(o.steps) / seconds);
@@ -157,6 +166,14 @@ void register_bench_dem(CLI::App& bench) {
         ->capture_default_str();
     cmd->add_option("--seed", o->seed, "seed of the generated packing")->capture_default_str();
     cmd->add_option("--write-packing", o->write_packing, "also write the packing used to this CSV");
+    cmd->add_option("--squeeze", o->squeeze,
+                    "move the walls in by this fraction of the box size (holds the packing "
+                    "compressed)")
+        ->check(CLI::Range(0.0, 0.1))
+        ->capture_default_str();
+    cmd->add_option("--warmup", o->warmup, "untimed steps before the timed ones")
+        ->check(CLI::NonNegativeNumber)
+        ->capture_default_str();
     cmd->add_flag("--phases", o->phases,
                   "also time the phases of a step (neighbours, contacts, integrate)");
     cmd->callback([o] { run_bench_dem(*o); });

@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# `dempnm bench dem` on a tiny packing: one JSON line with the fields the issue asks for (and the
+# phase split with --phases), the walls squeezed in, the same result on 1 and 2 threads; a bad
+# --squeeze is refused. Keeps the benchmark from rotting; timings are not checked.
+source "$(dirname "$0")/lib/common.bash" "$@"
+
+cd "$WORK" || exit 1
+write_tiny_packing tiny.csv
+
+field() { # field NAME: the value of NAME in $OUT's last line
+    /usr/bin/python3 -c 'import json,sys; print(json.loads(sys.argv[1].strip().splitlines()[-1])[sys.argv[2]])' "$OUT" "$1"
+}
+
+for t in 1 2; do
+    run bench dem --packing tiny.csv --steps 40 --warmup 20 --squeeze 0.01 --threads $t --phases
+    if [[ $RC -ne 0 ]]; then
+        fail "bench dem --threads $t: exit $RC"$'\n'"$OUT"
+        continue
+    fi
+    for f in particles steps threads contacts_per_particle seconds particle_steps_per_second \
+        seconds_contacts seconds_integrate squeeze warmup_steps; do
+        field "$f" >/dev/null 2>&1 || fail "bench dem --threads $t: no '$f' in: $OUT"
+    done
+    [[ $(field particles) == 36 ]] || fail "bench dem: particles $(field particles), expected 36"
+    [[ $(field steps) == 40 ]] || fail "bench dem: steps $(field steps), expected 40"
+    z[$t]=$(field contacts_per_particle)
+done
+[[ ${z[1]:-a} == "${z[2]:-b}" ]] || fail "bench dem: contacts per particle ${z[1]:-?} (1 thread) vs ${z[2]:-?} (2)"
+/usr/bin/python3 -c "import sys; sys.exit(0 if float('${z[1]:-0}') > 0 else 1)" ||
+    fail "bench dem: the squeezed tiny packing has no contacts"
+
+expect_error "bench dem --squeeze 0.5" "--squeeze" -- bench dem --packing tiny.csv --squeeze 0.5
+
+finish
