@@ -29,7 +29,6 @@ struct PairKernelArgs {
     double* force = nullptr; ///< out: force on i (x, y, z interleaved)
     double* moment_arm = nullptr; ///< out: n × F_shear (x, y, z interleaved)
     double* overlap = nullptr;    ///< out: overlap, 0 when not in contact
-    std::size_t pairs = 0;
     // law
     double friction = 0.0;    ///< μ
     double shear_ratio = 0.0; ///< ks / kn

@@ -495,7 +495,6 @@ void System::forces_and_update() {
     args.force = pairs.force.data()->data();
     args.moment_arm = pairs.moment_arm.data()->data();
     args.overlap = pairs.overlap.data();
-    args.pairs = pairs.size();
     args.friction = contact.friction;
     args.shear_ratio = 1.0 / contact.stiffness_ratio;
     args.dt = dt;

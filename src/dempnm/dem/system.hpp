@@ -25,7 +25,7 @@ struct IntegratorParams {
 struct NeighbourParams {
     double skin = 0.0;        ///< Verlet skin [m]; 0: 0.3 × the smallest radius
     int resort_interval = 20; ///< re-sort particles in space every this many list rebuilds
-    /// Loops over fewer items than this (particles, pairs; a quarter of it for wall candidates) run
+    /// A step with fewer particles + pairs than this (and a list build with fewer particles) runs
     /// on one thread: a parallel region costs microseconds on an idle machine and far more on a
     /// loaded one. A tuning knob, not state: results do not depend on it, so checkpoints skip it.
     std::size_t parallel_min_items = 2048;
@@ -61,8 +61,8 @@ class System {
     double critical_timestep() const;
 
     /// Wall-clock seconds spent in each phase of step() while profile_phases is on (not state:
-    /// not checkpointed). contacts: pair and wall contacts; integrate: force sums and the update
-    /// (and the wall resultants); neighbours: list checks, rebuilds and timestep updates.
+    /// not checkpointed). contacts: pair and wall contacts; integrate: force sums and the update;
+    /// neighbours: list checks, rebuilds and timestep updates.
     struct PhaseSeconds {
         double neighbours = 0.0, contacts = 0.0, hooks = 0.0, integrate = 0.0;
     };

@@ -40,7 +40,6 @@ struct Case {
         a.force = force.data()->data();
         a.moment_arm = arm.data()->data();
         a.overlap = overlap.data();
-        a.pairs = i.size();
         a.friction = mu;
         a.shear_ratio = 1.0 / ratio;
         a.dt = dt;
