@@ -2,7 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # tests/unit/<layer>/*_test.cpp: one executable per layer, label "unit".
-foreach(layer core dem pnm io lab)
+foreach(layer core dem pnm coupling io lab)
     file(GLOB _tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/${layer}/*_test.cpp)
     if(_tests)
         add_executable(unit_${layer}_tests ${_tests})
