@@ -15,17 +15,29 @@ double volume_below(double r, double t) {
     return pi * h * h * (3.0 * r - h) / 3.0;
 }
 
-} // namespace
-
-Mat3 love_weber_stress(const System& s, double volume, bool include_walls) {
+/// Σ over pairs of (force part on i) ⊗ (x_j − x_i), with the part chosen by `part(k, l)`.
+template <class Part> Mat3 pair_sum(const System& s, Part part) {
     Mat3 sigma = Mat3::Zero();
     const auto& pos = s.particles.position;
     for (std::size_t k = 0; k < s.pairs.size(); ++k) {
-        if (!s.pairs.in_contact(k)) continue;
+        if (!s.pairs.in_contact(k) && s.pairs.capillary_force(k) == 0.0) continue;
         const Vec3 l = pos[static_cast<std::size_t>(s.pairs.j[k])] - pos[static_cast<std::size_t>(s.pairs.i[k])];
-        sigma += s.pairs.force[k] * l.transpose();
+        sigma += part(k, l) * l.transpose();
     }
-    if (include_walls) {
+    return sigma;
+}
+
+/// The capillary force on i of pair k with branch vector l: F_cap n, n = l/|l|.
+Vec3 capillary_on_i(const System& s, std::size_t k, const Vec3& l) {
+    const double c = s.pairs.capillary_force(k);
+    return c == 0.0 ? Vec3(Vec3::Zero()) : Vec3(c / l.norm() * l);
+}
+
+/// Σ over wall contacts of force ⊗ (contact point − centre).
+Mat3 wall_sum(const System& s) {
+    Mat3 sigma = Mat3::Zero();
+    const auto& pos = s.particles.position;
+    {
         for (const auto& w : s.planes)
             for (std::size_t c = 0; c < w.contacts.particle.size(); ++c) {
                 if (w.contacts.overlap[c] <= 0.0) continue;
@@ -44,6 +56,28 @@ Mat3 love_weber_stress(const System& s, double volume, bool include_walls) {
                          ((s.particles.radius[p] - cy.contacts.overlap[c]) * radial).transpose();
             }
     }
+    return sigma;
+}
+
+} // namespace
+
+Mat3 love_weber_stress(const System& s, double volume, bool include_walls) {
+    Mat3 sigma = pair_sum(s, [&](std::size_t k, const Vec3&) { return s.pairs.force[k]; });
+    if (include_walls) sigma += wall_sum(s);
+    return sigma / volume;
+}
+
+Mat3 capillary_stress(const System& s, double volume) {
+    if (s.pairs.capillary.empty()) return Mat3::Zero();
+    return pair_sum(s, [&](std::size_t k, const Vec3& l) { return capillary_on_i(s, k, l); }) /
+           volume;
+}
+
+Mat3 contact_stress(const System& s, double volume, bool include_walls) {
+    Mat3 sigma = pair_sum(s, [&](std::size_t k, const Vec3& l) {
+        return Vec3(s.pairs.force[k] - capillary_on_i(s, k, l));
+    });
+    if (include_walls) sigma += wall_sum(s);
     return sigma / volume;
 }
 
@@ -63,6 +97,7 @@ ContactCounts count_contacts(const System& s) {
     std::vector<int> z(n, 0);
     ContactCounts c;
     for (std::size_t k = 0; k < s.pairs.size(); ++k) {
+        if (s.pairs.capillary_force(k) > 0.0) ++c.capillary_pairs;
         if (!s.pairs.in_contact(k)) continue;
         ++c.particle_contacts;
         ++z[static_cast<std::size_t>(s.pairs.i[k])];

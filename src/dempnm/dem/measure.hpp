@@ -13,10 +13,17 @@ Mat3 love_weber_stress(const System& s, double volume, bool include_walls = true
 /// Same for an arbitrary per-pair force (e.g. only the capillary part): `pair_force[k]` on i.
 Mat3 pair_stress(const System& s, const std::vector<Vec3>& pair_force, double volume);
 
+/// The two parts of love_weber_stress (their sum, to rounding): the capillary attraction of the
+/// pairs (capillary_law.hpp; zero when off) and the mechanical contact forces (pairs and, if
+/// asked, walls) [Pa], tension positive. At equilibrium the boundary stress equals their sum.
+Mat3 capillary_stress(const System& s, double volume);
+Mat3 contact_stress(const System& s, double volume, bool include_walls = true);
+
 struct ContactCounts {
     std::size_t particle_contacts = 0; ///< particle–particle pairs in contact
     std::size_t wall_contacts = 0;
     std::size_t rattlers = 0;          ///< particles with fewer than 2 contacts (walls included)
+    std::size_t capillary_pairs = 0;   ///< pairs with a capillary force (contacts or in range)
     double coordination = 0.0;         ///< 2 N_c / N_p
     double mechanical_coordination = 0.0; ///< (2 N_c + N_wall − N_1)/(N_p − N_0 − N_1) (Thornton 2000)
 };

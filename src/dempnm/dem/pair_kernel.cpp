@@ -111,10 +111,11 @@ inline V gather(const double* base, __m256i index, __mmask8 live) {
     return _mm512_mask_i32gather_pd(_mm512_setzero_pd(), live, index, base, 8);
 }
 
-} // namespace
-
-void linear_pair_forces_avx512(const PairKernelArgs& g, std::size_t first, std::size_t last) {
+/// The groups of [first, last); with Cap the capillary attraction of capillary_law.hpp is added.
+template <bool Cap>
+void avx512_groups(const PairKernelArgs& g, std::size_t first, std::size_t last) {
     const V mu = splat(g.friction);
+    const V gap = splat(g.capillary_gap_fraction);
     const V ks_dt = splat(g.shear_ratio * g.dt);
     for (std::size_t k = first; k < last; k += pair_group) {
         const std::size_t live_count = std::min(pair_group, last - k);
@@ -129,16 +130,26 @@ void linear_pair_forces_avx512(const PairKernelArgs& g, std::size_t first, std::
         const V rs = add(ra, rb);
         const V d2 = dot(dx, dy, dz, dx, dy, dz);
         const __mmask8 touch = _mm512_mask_cmp_pd_mask(live, d2, mul(rs, rs), _CMP_LT_OQ);
+        // near ⊇ touch: within the capillary range (surface gap < gap_fraction · r_min).
+        __mmask8 near = touch;
+        if constexpr (Cap) {
+            // (the masked form with an explicit source: see load_records)
+            const V rmin = _mm512_mask_min_pd(_mm512_setzero_pd(), 0xFF, ra, rb);
+            const V reach = fma(gap, rmin, rs);
+            near = _mm512_mask_cmp_pd_mask(live, d2, mul(reach, reach), _CMP_LT_OQ) | touch;
+        }
         double* shear = g.shear + 3 * k;
-        if (touch == 0) { // no contact in the group: all zero
+        if (near == 0) { // no contact (nor attraction) in the group: all zero
             const V zero = _mm512_setzero_pd();
             store3(shear, live3, zero, zero, zero);
             store3(g.force + 3 * k, live3, zero, zero, zero);
             store3(g.moment_arm + 3 * k, live3, zero, zero, zero);
             _mm512_mask_storeu_pd(g.overlap + k, live, zero);
+            if constexpr (Cap)
+                _mm512_mask_storeu_pd(g.capillary + k, live, zero);
             continue;
         }
-        const V inv = rsqrt(_mm512_mask_blend_pd(touch, splat(1.0), d2));
+        const V inv = rsqrt(_mm512_mask_blend_pd(near, splat(1.0), d2));
         const V nx = mul(dx, inv), ny = mul(dy, inv), nz = mul(dz, inv);
         const V overlap = sub(rs, mul(d2, inv));
         const V kn = _mm512_maskz_loadu_pd(live, g.normal_stiffness + k);
@@ -197,9 +208,17 @@ void linear_pair_forces_avx512(const PairKernelArgs& g, std::size_t first, std::
         sy = _mm512_maskz_mov_pd(touch, sy);
         sz = _mm512_maskz_mov_pd(touch, sz);
         store3(shear, live3, sx, sy, sz);
-        store3(g.force + 3 * k, live3, _mm512_maskz_mov_pd(touch, fnma(fn, nx, sx)),
-               _mm512_maskz_mov_pd(touch, fnma(fn, ny, sy)),
-               _mm512_maskz_mov_pd(touch, fnma(fn, nz, sz)));
+        V fx = _mm512_maskz_mov_pd(touch, fnma(fn, nx, sx));
+        V fy = _mm512_maskz_mov_pd(touch, fnma(fn, ny, sy));
+        V fz = _mm512_maskz_mov_pd(touch, fnma(fn, nz, sz));
+        if constexpr (Cap) { // + F_cap n on i, towards j
+            const V att = _mm512_maskz_loadu_pd(near, g.capillary_base + k);
+            fx = fma(att, nx, fx);
+            fy = fma(att, ny, fy);
+            fz = fma(att, nz, fz);
+            _mm512_mask_storeu_pd(g.capillary + k, live, att);
+        }
+        store3(g.force + 3 * k, live3, fx, fy, fz);
         store3(g.moment_arm + 3 * k, live3,
                _mm512_maskz_mov_pd(touch, _mm512_fmsub_pd(ny, sz, mul(nz, sy))),
                _mm512_maskz_mov_pd(touch, _mm512_fmsub_pd(nz, sx, mul(nx, sz))),
@@ -208,10 +227,23 @@ void linear_pair_forces_avx512(const PairKernelArgs& g, std::size_t first, std::
     }
 }
 
+} // namespace
+
+void linear_pair_forces_avx512(const PairKernelArgs& g, std::size_t first, std::size_t last) {
+    if (g.capillary_base != nullptr)
+        avx512_groups<true>(g, first, last);
+    else
+        avx512_groups<false>(g, first, last);
+}
+
 #endif
 
-void linear_pair_forces_portable(const PairKernelArgs& g, std::size_t first, std::size_t last) {
+namespace {
+
+template <bool Cap>
+void portable_pairs(const PairKernelArgs& g, std::size_t first, std::size_t last) {
     const double mu = g.friction;
+    const double gap = g.capillary_gap_fraction;
     const double ks_dt = g.shear_ratio * g.dt;
     const double* pos = g.position;
     const double* vel = g.velocity;
@@ -229,6 +261,11 @@ void linear_pair_forces_portable(const PairKernelArgs& g, std::size_t first, std
         const double rs = ra + rb;
         const double d2 = dx * dx + dy * dy + dz * dz;
         const bool touch = d2 < rs * rs;
+        [[maybe_unused]] bool near = touch;
+        if constexpr (Cap) {
+            const double reach = rs + gap * std::min(ra, rb);
+            near = touch || d2 < reach * reach;
+        }
         const double dist = std::sqrt(d2);
         const double inv = 1.0 / dist;
         const double nx = dx * inv, ny = dy * inv, nz = dz * inv;
@@ -268,14 +305,33 @@ void linear_pair_forces_portable(const PairKernelArgs& g, std::size_t first, std
         shear[q] = touch ? sx : 0.0;
         shear[q + 1] = touch ? sy : 0.0;
         shear[q + 2] = touch ? sz : 0.0;
-        g.force[q] = touch ? sx - fn * nx : 0.0;
-        g.force[q + 1] = touch ? sy - fn * ny : 0.0;
-        g.force[q + 2] = touch ? sz - fn * nz : 0.0;
+        double fx = touch ? sx - fn * nx : 0.0;
+        double fy = touch ? sy - fn * ny : 0.0;
+        double fz = touch ? sz - fn * nz : 0.0;
+        if constexpr (Cap) { // + F_cap n on i, towards j
+            const double att = near ? g.capillary_base[k] : 0.0;
+            fx += near ? att * nx : 0.0;
+            fy += near ? att * ny : 0.0;
+            fz += near ? att * nz : 0.0;
+            g.capillary[k] = att;
+        }
+        g.force[q] = fx;
+        g.force[q + 1] = fy;
+        g.force[q + 2] = fz;
         g.moment_arm[q] = touch ? ny * sz - nz * sy : 0.0;
         g.moment_arm[q + 1] = touch ? nz * sx - nx * sz : 0.0;
         g.moment_arm[q + 2] = touch ? nx * sy - ny * sx : 0.0;
         g.overlap[k] = touch ? overlap : 0.0;
     }
+}
+
+} // namespace
+
+void linear_pair_forces_portable(const PairKernelArgs& g, std::size_t first, std::size_t last) {
+    if (g.capillary_base != nullptr)
+        portable_pairs<true>(g, first, last);
+    else
+        portable_pairs<false>(g, first, last);
 }
 
 void linear_pair_forces(const PairKernelArgs& args, std::size_t first, std::size_t last) {

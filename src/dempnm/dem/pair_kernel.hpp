@@ -3,7 +3,7 @@
 // pairs, on raw arrays. Pairs are taken in groups of `pair_group` consecutive pairs and every group
 // is computed by the same instruction sequence wherever it falls in a thread's share, so the
 // results do not depend on the thread count. Pairs not in contact get zero force, moment arm,
-// overlap and shear spring.
+// overlap and shear spring; a pair within the capillary range gets its attraction (if on).
 //
 // With AVX-512 (a -march=native build on a machine that has it) a group is one 8-lane vector:
 // gathers of the two particles, masks for contact / spring rotation / sliding, and reciprocal
@@ -33,6 +33,12 @@ struct PairKernelArgs {
     double friction = 0.0;    ///< μ
     double shear_ratio = 0.0; ///< ks / kn
     double dt = 0.0;          ///< [s]
+    // capillary attraction (capillary_law.hpp); off when capillary_base is null
+    const double* capillary_base = nullptr; ///< s π r_min² β_c of each pair [N]
+    double* capillary = nullptr;            ///< out: attraction applied, 0 out of range [N]
+    /// The attraction acts where the surface gap < capillary_gap_fraction · r_min (contacts:
+    /// 0); it is added to the force on i along n (towards j), with no moment.
+    double capillary_gap_fraction = 0.0;
 };
 
 /// Pairs per group: thread shares are whole groups.

@@ -16,6 +16,13 @@ struct PairList {
     std::vector<Vec3> moment_arm; ///< n × F_shear; torque on i is r_i·this, on j r_j·this
     std::vector<double> overlap;  ///< r_i + r_j − distance when in contact (> 0), else 0
     std::vector<double> normal_stiffness; ///< kn of the contact, cached at build [N/m]
+    /// Capillary attraction s π r_min² β_c of the pair when it acts [N] (set at build and by
+    /// System::refresh_capillary; empty while the capillary force is off).
+    std::vector<double> capillary_base;
+    /// Capillary attraction applied in the last step [N], ≥ 0: the force on i is
+    /// capillary[k] · n (n from i towards j) and is included in `force`; 0 where it does not
+    /// act. Empty while the capillary force is off.
+    std::vector<double> capillary;
 
     /// CSR: pairs with i == p are [first_begin[p], first_begin[p+1]).
     std::vector<Index> first_begin;
@@ -25,6 +32,8 @@ struct PairList {
 
     std::size_t size() const { return i.size(); }
     bool in_contact(std::size_t k) const { return overlap[k] > 0.0; }
+    /// Capillary attraction on pair k in the last step [N] (0 when off).
+    double capillary_force(std::size_t k) const { return capillary.empty() ? 0.0 : capillary[k]; }
 };
 
 } // namespace dempnm::dem

@@ -4,6 +4,7 @@ namespace dempnm::dem {
 namespace {
 
 template <class T> void apply(std::vector<T>& v, const std::vector<Index>& order) {
+    if (v.empty()) return; // an optional array not in use
     std::vector<T> out(v.size());
     for (std::size_t k = 0; k < order.size(); ++k) out[k] = v[static_cast<std::size_t>(order[k])];
     v.swap(out);
@@ -22,6 +23,7 @@ void ParticleStore::permute(const std::vector<Index>& order) {
     apply(inertia, order);
     apply(fixed, order);
     apply(id, order);
+    apply(beta, order);
 }
 
 } // namespace dempnm::dem

@@ -20,6 +20,9 @@ struct ParticleStore {
     std::vector<double> inertia;        ///< moment of inertia 2/5 m r² [kg m²]
     std::vector<std::uint8_t> fixed;    ///< 1: velocity prescribed, forces ignored
     std::vector<std::int64_t> id;       ///< stable id
+    /// Wetted-area factor β of the capillary force (capillary_law.hpp), set by coupling/ from
+    /// the pore network's water [-]; 1 (saturated) by default.
+    std::vector<double> beta;
 
     std::size_t size() const { return radius.size(); }
 
@@ -36,6 +39,7 @@ struct ParticleStore {
         inertia.push_back(0.4 * m * r * r);
         fixed.push_back(0);
         id.push_back(stable_id);
+        beta.push_back(1.0);
         return static_cast<Index>(radius.size() - 1);
     }
 

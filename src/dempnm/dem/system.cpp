@@ -100,12 +100,53 @@ void carry_wall_history(WallContacts& wc, std::vector<Index> fresh) {
 } // namespace
 
 double System::skin() const {
+    const double reach = capillary_reach();
     if (neighbours.skin > 0.0)
-        return neighbours.skin;
+        return neighbours.skin + reach;
     double rmin = particles.radius.empty() ? 1.0 : particles.radius[0];
     for (double r : particles.radius)
         rmin = std::min(rmin, r);
-    return 0.3 * rmin;
+    return 0.3 * rmin + reach;
+}
+
+double System::capillary_reach() const {
+    if (!capillary.active() || !(capillary.gap_fraction > 0.0))
+        return 0.0;
+    double rmax = 0.0;
+    for (double r : particles.radius)
+        rmax = std::max(rmax, r);
+    return capillary.gap_fraction * rmax;
+}
+
+void System::refresh_capillary() {
+    if (!capillary.active()) {
+        pairs.capillary_base.clear();
+        pairs.capillary.clear();
+        return;
+    }
+    // A wider capillary range than the list was built for needs a rebuild (which comes back here).
+    if (list_valid && capillary_reach() > reach_cache_) {
+        list_valid = false;
+        return;
+    }
+    const std::size_t np = pairs.size();
+    const auto& rad = particles.radius;
+    const bool has_beta = particles.beta.size() == particles.size();
+    const bool edge = capillary.rule == BetaRule::edge;
+    pairs.capillary_base.resize(np);
+    if (pairs.capillary.size() != np)
+        pairs.capillary.assign(np, 0.0);
+#pragma omp parallel for schedule(static) if (np > neighbours.parallel_min_items)
+    for (std::size_t k = 0; k < np; ++k) {
+        const auto a = static_cast<std::size_t>(pairs.i[k]);
+        const auto b = static_cast<std::size_t>(pairs.j[k]);
+        const double ba = has_beta ? particles.beta[a] : 1.0;
+        const double bb = has_beta ? particles.beta[b] : 1.0;
+        const double* pv = edge ? capillary_pairs.find(particles.id[a], particles.id[b]) : nullptr;
+        const double beta =
+            contact_beta(capillary.rule, rad[a], rad[b], ba, bb, pv != nullptr, pv ? *pv : 0.0);
+        pairs.capillary_base[k] = capillary_force(capillary.suction, std::min(rad[a], rad[b]), beta);
+    }
 }
 
 void System::rebuild_neighbours() {
@@ -122,6 +163,7 @@ void System::rebuild_neighbours() {
                                  std::to_string(step_count));
     const double sk = skin();
     skin_cache_ = sk;
+    reach_cache_ = capillary_reach();
     Grid grid = make_grid(particles, sk);
     std::vector<int> cell_of;
     std::vector<Index> cell_begin, cell_particles;
@@ -282,6 +324,8 @@ void System::rebuild_neighbours() {
                 static_cast<Index>(k);
     }
     pairs = std::move(pl);
+    list_valid = true; // (refresh_capillary checks the reach of a valid list)
+    refresh_capillary();
 
     // Wall candidates.
     for (auto& w : planes) {
@@ -313,9 +357,13 @@ void System::rebuild_neighbours() {
 bool System::needs_rebuild() {
     if (!list_valid || position_at_build.size() != particles.size())
         return true;
-    if (!(skin_cache_ > 0.0))
-        skin_cache_ = skin(); // radii and skin do not change between builds
-    const double sk = skin_cache_;
+    if (!(skin_cache_ > 0.0)) { // radii and skin do not change between builds
+        skin_cache_ = skin();
+        reach_cache_ = capillary_reach();
+    }
+    // The part of the skin that particles may use up before a pair can come within contact (or
+    // capillary) range unseen.
+    const double sk = skin_cache_ - reach_cache_;
     const double d = std::sqrt(max_displacement2_);
     if (2.0 * d > sk)
         return true;
@@ -330,6 +378,12 @@ bool System::needs_rebuild() {
 void System::ensure_list() {
     if (needs_rebuild())
         rebuild_neighbours();
+    if (capillary.active() != !pairs.capillary_base.empty() ||
+        (capillary.active() && pairs.capillary_base.size() != pairs.size())) {
+        refresh_capillary();
+        if (!list_valid)
+            rebuild_neighbours();
+    }
     // A System restored from a checkpoint (or copied piecewise) has a valid list but no scratch
     // arrays yet; they are all zero between steps, so sizing them here keeps a restart exact.
     if (ext_force_.size() != particles.size()) {
@@ -498,6 +552,11 @@ void System::forces_and_update() {
     args.friction = contact.friction;
     args.shear_ratio = 1.0 / contact.stiffness_ratio;
     args.dt = dt;
+    if (capillary.active() && pairs.capillary_base.size() == pairs.size()) {
+        args.capillary_base = pairs.capillary_base.data();
+        args.capillary = pairs.capillary.data();
+        args.capillary_gap_fraction = capillary.gap_fraction;
+    }
     const std::size_t n = particles.size();
     const std::size_t np = pairs.size();
     const std::size_t groups = (np + pair_group - 1) / pair_group;

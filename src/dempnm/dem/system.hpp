@@ -2,6 +2,7 @@
 // The DEM engine: particles, walls, the Verlet pair list with contact history, and the leap-frog
 // integrator with local (Cundall) damping. It only sequences the physics; the kernels are pure
 // functions (contact_law.hpp) and the measurements free functions (measure.hpp).
+#include "dempnm/dem/capillary_law.hpp"
 #include "dempnm/dem/contact_law.hpp"
 #include "dempnm/dem/force_hook.hpp"
 #include "dempnm/dem/pair_list.hpp"
@@ -42,6 +43,11 @@ class System {
     WallContactParams wall_contact;
     IntegratorParams integrator;
     NeighbourParams neighbours;
+    /// The capillary attraction at contacts (capillary_law.hpp), off by default; per-particle β in
+    /// particles.beta, per-pair values for BetaRule::edge in capillary_pairs. After changing any
+    /// of them call refresh_capillary().
+    CapillaryParams capillary;
+    PairValueTable capillary_pairs;
 
     std::int64_t step_count = 0;
     double time = 0.0;
@@ -59,6 +65,10 @@ class System {
     void rebuild_neighbours();
     /// Automatic critical timestep from the current contacts (model-brief §4.4).
     double critical_timestep() const;
+    /// Recompute each pair's capillary attraction from `capillary`, particles.beta and
+    /// capillary_pairs (or clear it when the force is off). Widening the capillary range
+    /// (gap_fraction) also needs a list rebuild, which this requests.
+    void refresh_capillary();
 
     /// Wall-clock seconds spent in each phase of step() while profile_phases is on (not state:
     /// not checkpointed). contacts: pair and wall contacts; integrate: force sums and the update;
@@ -72,8 +82,10 @@ class System {
     void add_hook(ForceHook* hook) { hooks_.push_back(hook); }
     void clear_hooks() { hooks_.clear(); }
 
-    /// Skin actually used [m].
+    /// Skin actually used [m]: the Verlet skin plus the capillary reach gap_fraction · r_max.
     double skin() const;
+    /// The capillary reach gap_fraction · r_max included in skin() [m].
+    double capillary_reach() const;
 
   private:
     void ensure_list();
@@ -87,6 +99,7 @@ class System {
     std::vector<Vec3> ext_force_, ext_torque_; ///< wall and hook forces of the current step
     double max_displacement2_ = 0.0;           ///< max |x − x_build|² after the last step
     double skin_cache_ = 0.0;                  ///< skin() of the last build (0: not known yet)
+    double reach_cache_ = 0.0;                 ///< capillary_reach() of the last build
 
   public:
     /// Largest displacement since the last Verlet build squared [m²] (checkpointed).

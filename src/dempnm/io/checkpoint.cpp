@@ -19,8 +19,8 @@ namespace {
 // bumped), otherwise a restart silently drops it (style anchors C12). The sizes are those of the
 // GCC/libstdc++ x86-64 build; other platforms skip the check.
 #if defined(__GLIBCXX__) && defined(__x86_64__)
-static_assert(sizeof(dem::ParticleStore) == 240, "ParticleStore changed: update io/checkpoint.cpp");
-static_assert(sizeof(dem::PairList) == 240, "PairList changed: update io/checkpoint.cpp");
+static_assert(sizeof(dem::ParticleStore) == 264, "ParticleStore changed: update io/checkpoint.cpp");
+static_assert(sizeof(dem::PairList) == 288, "PairList changed: update io/checkpoint.cpp");
 static_assert(sizeof(dem::WallContacts) == 96, "WallContacts changed: update io/checkpoint.cpp");
 static_assert(sizeof(dem::Servo) == 24, "Servo changed: update io/checkpoint.cpp");
 static_assert(sizeof(dem::PlaneWall) == 312, "PlaneWall changed: update io/checkpoint.cpp");
@@ -37,7 +37,7 @@ static_assert(sizeof(dem::NeighbourParams) == 24,
 // recomputed from the radii when zero) and public non-state (profile_phases, phase_seconds,
 // the parallel_min_items knob): a new one must
 // either be saved here or be scratch that is rebuilt or zero between steps.
-static_assert(sizeof(dem::System) == 848, "System changed: update io/checkpoint.cpp");
+static_assert(sizeof(dem::System) == 1000, "System changed: update io/checkpoint.cpp");
 #endif
 
 constexpr std::array<char, 8> magic = {'D', 'E', 'M', 'P', 'N', 'M', 'C', 'K'};
@@ -126,6 +126,11 @@ class Writer {
         u64(v.size());
         buf_.insert(buf_.end(), v.begin(), v.end());
     }
+    void array(const std::vector<std::uint64_t>& v) {
+        u64(v.size());
+        for (std::uint64_t x : v)
+            u64(x);
+    }
     std::vector<unsigned char>& bytes() { return buf_; }
 
   private:
@@ -208,6 +213,11 @@ class Reader {
         v.resize(count(what, 1));
         for (std::uint8_t& x : v)
             x = u8(what);
+    }
+    void array(std::vector<std::uint64_t>& v, const char* what) {
+        v.resize(count(what, 8));
+        for (std::uint64_t& x : v)
+            x = u64(what);
     }
     std::size_t offset() const { return static_cast<std::size_t>(pos_ - base_); }
     bool at_end() const { return pos_ == end_; }
@@ -336,7 +346,34 @@ void get_cylinder(Reader& r, dem::CylinderWall& c) {
     get_contacts(r, c.contacts);
 }
 
-std::vector<unsigned char> encode(const dem::System& s) {
+void put_capillary(Writer& w, const dem::System& s) {
+    w.tag("CAPL");
+    w.f64(s.capillary.suction);
+    w.u8(static_cast<std::uint8_t>(s.capillary.rule));
+    w.f64(s.capillary.gap_fraction);
+    w.array(s.particles.beta);
+    w.array(s.pairs.capillary_base);
+    w.array(s.pairs.capillary);
+    w.array(s.capillary_pairs.key);
+    w.array(s.capillary_pairs.value);
+}
+
+void get_capillary(Reader& r, dem::System& s) {
+    r.tag("CAPL");
+    s.capillary.suction = r.f64("capillary.suction");
+    const std::uint8_t rule = r.u8("capillary.rule");
+    if (rule > static_cast<std::uint8_t>(dem::BetaRule::edge))
+        r.fail("capillary.rule is " + std::to_string(rule) + ", expected 0 to 3");
+    s.capillary.rule = static_cast<dem::BetaRule>(rule);
+    s.capillary.gap_fraction = r.f64("capillary.gap_fraction");
+    r.array(s.particles.beta, "particles.beta");
+    r.array(s.pairs.capillary_base, "pairs.capillary_base");
+    r.array(s.pairs.capillary, "pairs.capillary");
+    r.array(s.capillary_pairs.key, "capillary_pairs.key");
+    r.array(s.capillary_pairs.value, "capillary_pairs.value");
+}
+
+std::vector<unsigned char> encode(const dem::System& s, const std::string& extra) {
     Writer w;
     w.tag("PARM");
     w.f64(s.contact.youngs_modulus);
@@ -389,6 +426,7 @@ std::vector<unsigned char> encode(const dem::System& s) {
     w.array(q.first_begin);
     w.array(q.second_begin);
     w.array(q.second_pairs);
+    put_capillary(w, s);
 
     w.tag("PLAN");
     w.u64(s.planes.size());
@@ -398,6 +436,8 @@ std::vector<unsigned char> encode(const dem::System& s) {
     w.u64(s.cylinders.size());
     for (const auto& c : s.cylinders)
         put_cylinder(w, c);
+    w.tag("XTRA");
+    w.str(extra);
     w.tag("END.");
     return std::move(w.bytes());
 }
@@ -454,6 +494,13 @@ void check_state(const Reader& r, const dem::System& s) {
     same(q.moment_arm.size(), "pairs.moment_arm", np, "pair count");
     same(q.overlap.size(), "pairs.overlap", np, "pair count");
     same(q.normal_stiffness.size(), "pairs.normal_stiffness", np, "pair count");
+    same(p.beta.size(), "particles.beta", n, "particle count");
+    if (!q.capillary_base.empty() || !q.capillary.empty()) {
+        same(q.capillary_base.size(), "pairs.capillary_base", np, "pair count");
+        same(q.capillary.size(), "pairs.capillary", np, "pair count");
+    }
+    same(s.capillary_pairs.value.size(), "capillary_pairs.value", s.capillary_pairs.key.size(),
+         "capillary_pairs.key count");
     check_index_array(r, q.i, n, "pairs.i", "particle count");
     check_index_array(r, q.j, n, "pairs.j", "particle count");
     for (std::size_t k = 0; k < np; ++k)
@@ -484,7 +531,7 @@ void check_state(const Reader& r, const dem::System& s) {
         contacts(c.contacts, c.name);
 }
 
-void decode(Reader& r, dem::System& s) {
+void decode(Reader& r, dem::System& s, std::uint32_t version, std::string* extra) {
     r.tag("PARM");
     s.contact.youngs_modulus = r.f64("contact.youngs_modulus");
     s.contact.stiffness_ratio = r.f64("contact.stiffness_ratio");
@@ -539,6 +586,10 @@ void decode(Reader& r, dem::System& s) {
     r.array(q.first_begin, "pairs.first_begin");
     r.array(q.second_begin, "pairs.second_begin");
     r.array(q.second_pairs, "pairs.second_pairs");
+    if (version >= 2)
+        get_capillary(r, s);
+    else // version 1: no capillary force, saturated β
+        s.particles.beta.assign(s.particles.size(), 1.0);
 
     r.tag("PLAN");
     s.planes.resize(r.count("plane count", plane_min_bytes));
@@ -548,6 +599,14 @@ void decode(Reader& r, dem::System& s) {
     s.cylinders.resize(r.count("cylinder count", cylinder_min_bytes));
     for (auto& c : s.cylinders)
         get_cylinder(r, c);
+    if (version >= 2) {
+        r.tag("XTRA");
+        std::string x = r.str("extra state");
+        if (extra)
+            *extra = std::move(x);
+    } else if (extra) {
+        extra->clear();
+    }
     r.tag("END.");
     if (!r.at_end())
         r.fail("unexpected data after the last section at payload offset " +
@@ -557,8 +616,9 @@ void decode(Reader& r, dem::System& s) {
 
 } // namespace
 
-void save_checkpoint(const std::filesystem::path& file, const dem::System& s) {
-    const std::vector<unsigned char> payload = encode(s);
+void save_checkpoint(const std::filesystem::path& file, const dem::System& s,
+                     const std::string& extra) {
+    const std::vector<unsigned char> payload = encode(s, extra);
     Writer head;
     for (char c : magic)
         head.u8(static_cast<std::uint8_t>(c));
@@ -579,7 +639,7 @@ void save_checkpoint(const std::filesystem::path& file, const dem::System& s) {
     out.commit();
 }
 
-void load_checkpoint(const std::filesystem::path& file, dem::System& s) {
+void load_checkpoint(const std::filesystem::path& file, dem::System& s, std::string* extra) {
     const std::string name = file.string();
     std::ifstream in(file, std::ios::binary | std::ios::ate);
     if (!in)
@@ -602,9 +662,9 @@ void load_checkpoint(const std::filesystem::path& file, dem::System& s) {
     for (std::size_t k = 0; k < magic.size(); ++k)
         head.u8("magic");
     const std::uint32_t version = head.u32("format version");
-    if (version != checkpoint_format_version)
+    if (version < 1 || version > checkpoint_format_version)
         head.fail("checkpoint format version " + std::to_string(version) +
-                  " is not supported, expected version " +
+                  " is not supported, expected version 1 to " +
                   std::to_string(checkpoint_format_version));
     const std::uint32_t reserved = head.u32("reserved word");
     if (reserved != 0)
@@ -630,7 +690,8 @@ void load_checkpoint(const std::filesystem::path& file, dem::System& s) {
 
     Reader body(payload, static_cast<std::size_t>(length), name);
     dem::System t;
-    decode(body, t);
+    std::string x;
+    decode(body, t, version, &x);
 
     // Commit: nothing above touched `s`; its hooks stay.
     s.particles = std::move(t.particles);
@@ -641,6 +702,8 @@ void load_checkpoint(const std::filesystem::path& file, dem::System& s) {
     s.wall_contact = t.wall_contact;
     s.integrator = t.integrator;
     s.neighbours = t.neighbours;
+    s.capillary = t.capillary;
+    s.capillary_pairs = std::move(t.capillary_pairs);
     s.step_count = t.step_count;
     s.time = t.time;
     s.dt = t.dt;
@@ -648,6 +711,8 @@ void load_checkpoint(const std::filesystem::path& file, dem::System& s) {
     s.position_at_build = std::move(t.position_at_build);
     s.list_valid = t.list_valid;
     s.set_max_displacement2(t.max_displacement2());
+    if (extra)
+        *extra = std::move(x);
 }
 
 } // namespace dempnm::io

@@ -13,19 +13,25 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <string>
 
 namespace dempnm::io {
 
-/// Format version written by save_checkpoint; load_checkpoint reads this version only.
-inline constexpr std::uint32_t checkpoint_format_version = 1;
+/// Format version written by save_checkpoint; load_checkpoint reads versions 1 to this one
+/// (2 added the capillary state and the extra-state section; a version-1 file loads dry).
+inline constexpr std::uint32_t checkpoint_format_version = 2;
 
 /// Write the whole state of `s` to `file` (atomically, io/atomic_file). Throws InputError if the
 /// file cannot be written.
-void save_checkpoint(const std::filesystem::path& file, const dem::System& s);
+/// `extra`: opaque state of a higher layer (e.g. the coupling's update policy) stored with it.
+void save_checkpoint(const std::filesystem::path& file, const dem::System& s,
+                     const std::string& extra = {});
 
 /// Replace the state of `s` by the one stored in `file`. Hooks of `s` are kept as they are. Throws
 /// InputError (file name, what was wrong) on a missing file, a wrong magic, an unknown version, a
 /// truncated file, a bad checksum or inconsistent contents; `s` is then unchanged.
-void load_checkpoint(const std::filesystem::path& file, dem::System& s);
+/// `extra` (if given) receives the opaque state saved with it (empty for version 1).
+void load_checkpoint(const std::filesystem::path& file, dem::System& s,
+                     std::string* extra = nullptr);
 
 } // namespace dempnm::io

@@ -235,8 +235,8 @@ TEST(Checkpoint, DamagedFilesAreRefused) {
     expect_refused(dir, {'x', ',', 'y', ',', 'z', ',', 'r', '\n', '0'}, "magic");
 
     b = good;
-    b[8] = 2; // format version (little-endian u32 at offset 8)
-    expect_refused(dir, b, "version 2");
+    b[8] = 9; // format version (little-endian u32 at offset 8)
+    expect_refused(dir, b, "version 9");
 
     System t;
     EXPECT_THROW(load_checkpoint(dir / "missing.ckpt", t), InputError);

@@ -25,6 +25,8 @@ struct Case {
     std::vector<double> kn;
     std::vector<Vec3> shear, force, arm;
     std::vector<double> overlap;
+    std::vector<double> cap_base, cap; ///< capillary attraction (empty: off)
+    double gap_fraction = 0.0;
     double mu = 0.5, ratio = 1.5, dt = 1e-6;
 
     PairKernelArgs args() {
@@ -43,6 +45,11 @@ struct Case {
         a.friction = mu;
         a.shear_ratio = 1.0 / ratio;
         a.dt = dt;
+        if (!cap_base.empty()) {
+            a.capillary_base = cap_base.data();
+            a.capillary = cap.data();
+            a.capillary_gap_fraction = gap_fraction;
+        }
         return a;
     }
 };
@@ -90,9 +97,22 @@ Case make_case(int pairs, std::uint64_t seed) {
     return c;
 }
 
+/// The case with a capillary attraction on every pair (its range reaching about half of the
+/// separated pairs).
+Case with_capillary(Case c) {
+    dempnm::Rng rng(3);
+    for (std::size_t k = 0; k < c.i.size(); ++k)
+        c.cap_base.push_back(rng.uniform(0.0, 2.0) * c.kn[k] * 1e-6);
+    c.cap.assign(c.i.size(), 7.0);
+    c.gap_fraction = 0.015;
+    return c;
+}
+
 void expect_matches_reference(Case c,
                               void (*kernel)(const PairKernelArgs&, std::size_t, std::size_t),
                               const char* name) {
+    const bool capillary = !c.cap_base.empty();
+    int attracted_apart = 0, apart = 0;
     const Case before = c;
     kernel(c.args(), 0, c.i.size());
     int sliding = 0, contacts = 0;
@@ -102,15 +122,23 @@ void expect_matches_reference(Case c,
         const double dist = d.norm();
         const double overlap = before.rad[a] + before.rad[b] - dist;
         SCOPED_TRACE(std::string(name) + ", pair " + std::to_string(k));
+        const Vec3 n = d / dist;
+        // Capillary attraction F n on i where the surface gap < gap_fraction · r_min.
+        const double reach = c.gap_fraction * std::min(before.rad[a], before.rad[b]);
+        const double att = capillary && -overlap < reach ? before.cap_base[k] : 0.0;
+        if (capillary) {
+            EXPECT_EQ(c.cap[k], att);
+        }
         if (overlap <= 0.0) {
+            ++apart;
+            attracted_apart += att > 0.0;
             EXPECT_EQ(c.overlap[k], 0.0);
             EXPECT_EQ(c.shear[k], Vec3::Zero());
-            EXPECT_EQ(c.force[k], Vec3::Zero());
+            EXPECT_LE((c.force[k] - att * n).norm(), 1e-12 * att);
             EXPECT_EQ(c.arm[k], Vec3::Zero());
             continue;
         }
         ++contacts;
-        const Vec3 n = d / dist;
         const Vec3 vrel = (before.vel[b] - before.vel[a]) -
                           (before.rad[a] * before.omg[a] + before.rad[b] * before.omg[b]).cross(n);
         const ContactForce f = linear_contact_force(before.kn[k], before.kn[k] / c.ratio, c.mu, n,
@@ -119,11 +147,15 @@ void expect_matches_reference(Case c,
         const double scale = before.kn[k] * overlap;
         EXPECT_NEAR(c.overlap[k], overlap, 1e-13 * dist);
         EXPECT_LE((c.shear[k] - f.shear).norm(), 1e-11 * scale);
-        EXPECT_LE((c.force[k] - f.force).norm(), 1e-11 * scale);
+        EXPECT_LE((c.force[k] - (f.force + att * n)).norm(), 1e-11 * (scale + att));
         EXPECT_LE((c.arm[k] - n.cross(f.shear)).norm(), 1e-11 * scale);
     }
     EXPECT_GT(contacts, 0);
     EXPECT_GT(sliding, 0) << "the case must include sliding contacts";
+    if (capillary) {
+        EXPECT_GT(attracted_apart, 0) << "some separated pairs within the capillary range";
+        EXPECT_LT(attracted_apart, apart) << "and some beyond it";
+    }
 }
 
 } // namespace
@@ -135,6 +167,20 @@ TEST(PairKernel, PortableMatchesReferenceLaw) {
 TEST(PairKernel, VectorMatchesReferenceLaw) {
     if constexpr (has_avx512_pair_kernel) {
         expect_matches_reference(make_case(203, 5), &linear_pair_forces_avx512, "avx512");
+    } else {
+        GTEST_SKIP() << "this build has no AVX-512 pair kernel";
+    }
+}
+
+TEST(PairKernel, PortableWithCapillaryMatchesReferenceLaw) {
+    expect_matches_reference(with_capillary(make_case(203, 5)), &linear_pair_forces_portable,
+                             "portable, capillary");
+}
+
+TEST(PairKernel, VectorWithCapillaryMatchesReferenceLaw) {
+    if constexpr (has_avx512_pair_kernel) {
+        expect_matches_reference(with_capillary(make_case(203, 5)), &linear_pair_forces_avx512,
+                                 "avx512, capillary");
     } else {
         GTEST_SKIP() << "this build has no AVX-512 pair kernel";
     }

@@ -1,0 +1,147 @@
+#pragma once
+// The capillary coupling of the paper (Mahboobi Motlagh et al., §2 stages 4–5; model-brief §3.1,
+// §8 D1–D4, D7, D13): the water left in the pore network at a suction s gives each particle a
+// wetted-area factor β (Eq. 2) and each contact the attraction F_cap = s π r_min² β_c (Eqs. 1, 3),
+// which dem/ adds to the contact force inside its pair kernel (dem/capillary_law.hpp).
+//
+// This is the only place where water (pnm/) and forces (dem/) meet:
+// * the map between a DEM particle and its network vertex (the DEM re-sorts its particles; the
+//   network numbers spheres by stable id),
+// * β per particle and per edge from the throats that air has not invaded,
+// * the drainage at s (primary drainage from saturation, air from the top platen, water out
+//   through the bottom platen, with trapping),
+// * the update policy: re-extract and re-drain when the packing has deformed enough (D7).
+#include "dempnm/dem/system.hpp"
+#include "dempnm/pnm/invasion.hpp"
+#include "dempnm/pnm/network.hpp"
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace dempnm::coupling {
+
+/// The throat radius r_t in β (model-brief §8 D2).
+enum class ThroatRadius : std::uint8_t {
+    msp = 0,        ///< Mayer–Stowe–Princen radius (the entry radius; default)
+    inscribed = 1,  ///< inscribed circle r_ins
+    equivalent = 2, ///< equal-area circle r_eq
+};
+ThroatRadius parse_throat_radius(const std::string& text, const std::string& key);
+dem::BetaRule parse_beta_rule(const std::string& text, const std::string& key);
+const char* to_string(ThroatRadius r);
+const char* to_string(dem::BetaRule r);
+
+/// r_t of throat t by the choice.
+double throat_radius(const pnm::PoreNetwork& net, Index t, ThroatRadius choice);
+
+/// β of every sphere of the network (paper Eq. 2): Σ r_t² over its throats that hold water /
+/// Σ r_t² over all its throats, "its throats" being the facets that have it as a vertex.
+/// `throat_invaded[t]` = 1 for an air-filled throat (D3: water unless air passed through it).
+/// A sphere without throats (hidden by the triangulation, D15) gets `no_throat_beta`.
+std::vector<double> particle_beta(const pnm::PoreNetwork& net,
+                                  std::span<const std::uint8_t> throat_invaded,
+                                  ThroatRadius radius, double no_throat_beta);
+
+/// The same fraction over the facets that contain both spheres of an edge (BetaRule::edge),
+/// keyed by the spheres' ids `vertex_id[v]`.
+dem::PairValueTable edge_beta(const pnm::PoreNetwork& net,
+                              std::span<const std::uint8_t> throat_invaded, ThroatRadius radius,
+                              std::span<const std::int64_t> vertex_id);
+
+/// Which DEM particle is which network vertex. The network is built from the particles in
+/// ascending stable id, so vertex v is the particle with the v-th smallest id; the DEM index of
+/// that particle changes when the DEM re-sorts, the vertex does not.
+class ParticleVertexMap {
+  public:
+    explicit ParticleVertexMap(const dem::System& s);
+    std::size_t size() const { return vertex_id_.size(); }
+    /// Stable id of vertex v.
+    std::int64_t id(std::size_t v) const { return vertex_id_[v]; }
+    std::span<const std::int64_t> ids() const { return vertex_id_; }
+    /// Vertex of a stable id (ids are looked up by binary search).
+    std::size_t vertex_of_id(std::int64_t id) const;
+    /// DEM index of every vertex now (recomputed from s.particles.id: survives re-sorts).
+    std::vector<std::size_t> dem_index(const dem::System& s) const;
+
+  private:
+    std::vector<std::int64_t> vertex_id_; ///< ascending
+};
+
+struct CouplingOptions {
+    double suction = 0.0; ///< s [Pa]
+    ThroatRadius radius = ThroatRadius::msp;
+    dem::BetaRule rule = dem::BetaRule::smaller;
+    double gap_fraction = 0.0; ///< D4: 0 = contacts only
+    bool trapping = true;      ///< D12
+    pnm::NetworkOptions network;
+    /// Re-extract when the axial strain since the last build exceeds this, or the largest
+    /// particle displacement exceeds update_displacement · r_min (D7).
+    double update_strain = 0.005;
+    double update_displacement = 0.25;
+};
+
+/// Figures of the water state (after the last network build).
+struct WaterFigures {
+    double degree_of_saturation = 1.0; ///< over the interior pores (as the SWRC)
+    double mean_beta = 1.0;            ///< over the particles
+    std::size_t pores = 0, throats = 0, air_pores = 0, trapped_water_pores = 0;
+    std::size_t hidden_spheres = 0;
+    std::size_t network_builds = 0;
+    double network_seconds = 0.0; ///< total triangulation + geometry + drainage time [s]
+    double last_build_seconds = 0.0;
+};
+
+/// The water of a specimen at constant suction and the capillary forces it sets in a System.
+class CapillaryCoupling {
+  public:
+    explicit CapillaryCoupling(CouplingOptions options) : opt_(std::move(options)) {}
+
+    /// Build the network of the current packing inside `outline`, drain it to the suction from
+    /// saturation (with trapping) and set β, the rule and the suction into `s`
+    /// (System::refresh_capillary). With s = 0 the force is switched off and no network is built.
+    /// `axial_strain` is remembered for the update policy. Throws InputError if the network
+    /// cannot be built (the message says why).
+    void update(dem::System& s, const pnm::Specimen& outline, double axial_strain);
+    /// The update policy (D7).
+    bool needs_update(const dem::System& s, double axial_strain) const;
+    /// update() if needs_update(); returns whether it did.
+    bool maybe_update(dem::System& s, const pnm::Specimen& outline, double axial_strain);
+
+    const CouplingOptions& options() const { return opt_; }
+    const WaterFigures& figures() const { return fig_; }
+    /// The network and the invasion of the last build (empty before the first / after a restore
+    /// until the next build).
+    const pnm::PoreNetwork* network() const { return net_.get(); }
+    std::span<const pnm::PoreState> pore_state() const { return pore_state_; }
+    std::span<const std::uint8_t> throat_invaded() const { return throat_invaded_; }
+    const ParticleVertexMap* vertex_map() const { return map_.get(); }
+
+    /// The policy state and figures as bytes (for checkpoints; β itself is in the System) and
+    /// back. Throws InputError on malformed bytes.
+    std::string save_state() const;
+    void load_state(const std::string& bytes);
+
+  private:
+    CouplingOptions opt_;
+    WaterFigures fig_;
+    std::shared_ptr<pnm::PoreNetwork> net_;
+    std::shared_ptr<ParticleVertexMap> map_;
+    std::vector<pnm::PoreState> pore_state_;
+    std::vector<std::uint8_t> throat_invaded_;
+    bool built_ = false;
+    double strain_at_build_ = 0.0;
+    std::vector<std::int64_t> build_ids_; ///< ascending ids at the last build
+    std::vector<Vec3> build_positions_;   ///< their positions then
+    double r_min_ = 0.0;
+};
+
+/// The invasion graph of a specimen's network for the coupling: air reservoir = pores on the top
+/// platen, water reservoir = pores on the bottom platen, sides impermeable (D5); `counted` = the
+/// interior pores (those S_r is measured over).
+pnm::InvasionNetwork drainage_network(const pnm::PoreNetwork& net,
+                                      std::vector<std::uint8_t>& counted);
+
+} // namespace dempnm::coupling
