@@ -3,7 +3,9 @@
 #include "case_util.hpp"
 #include "commands.hpp"
 #include "dempnm/core/error.hpp"
+#include "dempnm/core/rng.hpp"
 #include "dempnm/core/timer.hpp"
+#include "dempnm/coupling/capillary.hpp"
 #include "dempnm/dem/dem_parameters.hpp"
 #include "dempnm/dem/measure.hpp"
 #include "dempnm/io/atomic_file.hpp"
@@ -30,6 +32,9 @@ struct BenchDemOptions {
     bool phases = false;
     double squeeze = 0.0;
     std::int64_t warmup = 50;
+    double capillary = 0.0;        ///< suction [Pa]; 0: dry
+    std::string beta = "drawn";    ///< "drawn" (uniform in [0, 1]) or "network"
+    std::string beta_rule = "smaller";
 };
 
 std::vector<double> parse_list(const std::string& text, const std::string& option, std::size_t n) {
@@ -114,6 +119,34 @@ void run_bench_dem(const BenchDemOptions& o) {
         s.planes.push_back(a);
         s.planes.push_back(b);
     }
+    // --capillary: the capillary attraction on, with β drawn at random or from the packing's
+    // drained pore network (the box's bottom and top walls as water and air reservoirs).
+    double network_seconds = 0.0;
+    if (o.capillary > 0.0) {
+        s.capillary.rule = coupling::parse_beta_rule(o.beta_rule, "--beta-rule");
+        if (o.beta == "network") {
+            coupling::CouplingOptions co;
+            co.suction = o.capillary;
+            co.rule = s.capillary.rule;
+            pnm::Specimen box;
+            box.shape = pnm::SpecimenShape::box;
+            box.box_min = lo;
+            box.box_max = hi;
+            coupling::CapillaryCoupling water(co);
+            water.update(s, box, 0.0);
+            network_seconds = water.figures().last_build_seconds;
+            std::fprintf(stderr, "bench dem: network at s = %g Pa: S_r = %.3f, mean beta %.3f, "
+                                 "%.2f s\n",
+                         o.capillary, water.figures().degree_of_saturation,
+                         water.figures().mean_beta, network_seconds);
+        } else {
+            Rng rng(static_cast<std::uint64_t>(o.seed));
+            for (double& b : s.particles.beta)
+                b = rng.uniform(0.0, 1.0);
+            s.capillary.suction = o.capillary;
+            s.refresh_capillary();
+        }
+    }
     // Warm-up: the first Verlet build, the timestep and the first steps are not timed.
     s.run(o.warmup);
     const auto cc0 = dem::count_contacts(s);
@@ -135,6 +168,9 @@ void run_bench_dem(const BenchDemOptions& o) {
         .add("rebuilds", s.rebuild_count - rebuilds0)
         .add("squeeze", o.squeeze)
         .add("warmup_steps", o.warmup)
+        .add("capillary_suction_Pa", o.capillary)
+        .add("capillary_pairs_per_particle", static_cast<double>(cc.capillary_pairs) / n)
+        .add("network_seconds", network_seconds)
         .add("timestep_s", s.dt)
         .add("seconds", seconds)
         .add("particle_steps_per_second", n * static_cast<double>(o.steps) / seconds);
@@ -173,6 +209,17 @@ void register_bench_dem(CLI::App& bench) {
         ->capture_default_str();
     cmd->add_option("--warmup", o->warmup, "untimed steps before the timed ones")
         ->check(CLI::NonNegativeNumber)
+        ->capture_default_str();
+    cmd->add_option("--capillary", o->capillary,
+                    "suction [Pa] of a capillary attraction at the contacts (0 = dry)")
+        ->check(CLI::NonNegativeNumber)
+        ->capture_default_str();
+    cmd->add_option("--beta", o->beta, "with --capillary: beta 'drawn' at random or from the "
+                                       "drained 'network'")
+        ->check(CLI::IsMember({"drawn", "network"}))
+        ->capture_default_str();
+    cmd->add_option("--beta-rule", o->beta_rule, "beta of a contact: smaller, min, mean or edge")
+        ->check(CLI::IsMember({"smaller", "min", "mean", "edge"}))
         ->capture_default_str();
     cmd->add_flag("--phases", o->phases,
                   "also time the phases of a step (neighbours, contacts, integrate)");

@@ -118,6 +118,8 @@ class CapillaryCoupling {
     std::span<const pnm::PoreState> pore_state() const { return pore_state_; }
     std::span<const std::uint8_t> throat_invaded() const { return throat_invaded_; }
     const ParticleVertexMap* vertex_map() const { return map_.get(); }
+    /// Positions of the network's vertices at the last build (vertex order).
+    std::span<const Vec3> build_positions() const { return build_positions_; }
 
     /// The policy state and figures as bytes (for checkpoints; β itself is in the System) and
     /// back. Throws InputError on malformed bytes.

@@ -4,6 +4,7 @@
 #include "dempnm/io/vtk.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <numeric>
@@ -11,6 +12,34 @@
 namespace dempnm::io {
 
 using dem::System;
+
+VtkMesh pore_mesh(const pnm::PoreNetwork& n, std::span<const Vec3> centres) {
+    VtkMesh m;
+    m.points.assign(centres.begin(), centres.end());
+    for (std::size_t p = 0; p < n.pore_count(); ++p) {
+        Vec3 mean = Vec3::Zero();
+        int ns = 0;
+        for (Index v : n.pore_vertices[p])
+            if (!pnm::is_wall_vertex(v)) {
+                mean += centres[v];
+                ++ns;
+            }
+        mean /= ns;
+        std::array<std::int64_t, 4> ids{};
+        for (int i = 0; i < 4; ++i) {
+            const Index v = n.pore_vertices[p][i];
+            if (pnm::is_wall_vertex(v)) {
+                ids[i] = static_cast<std::int64_t>(m.points.size());
+                m.points.push_back(n.specimen.wall(pnm::wall_of_vertex(v)).project(mean));
+            } else {
+                ids[i] = v;
+            }
+        }
+        m.add_cell(vtk_tetra, {ids[0], ids[1], ids[2], ids[3]});
+    }
+    return m;
+}
+
 
 void write_particles_vtu(const std::filesystem::path& path, const System& s) {
     const auto& ps = s.particles;
@@ -32,6 +61,20 @@ void write_particles_vtu(const std::filesystem::path& path, const System& s) {
     mesh.point_data.push_back(vector_array("angular_velocity", ps.angular_velocity));
     mesh.point_data.push_back(vector_array("force", ps.force));
     mesh.point_data.push_back(scalar_array("coordination", std::move(z)));
+    if (!s.pairs.capillary.empty()) { // β and the resultant capillary force of each particle
+        std::vector<Vec3> fcap(n, Vec3::Zero());
+        for (std::size_t k = 0; k < s.pairs.size(); ++k) {
+            const double c = s.pairs.capillary[k];
+            if (c == 0.0) continue;
+            const auto a = static_cast<std::size_t>(s.pairs.i[k]);
+            const auto b = static_cast<std::size_t>(s.pairs.j[k]);
+            const Vec3 f = c * (ps.position[b] - ps.position[a]).normalized();
+            fcap[a] += f;
+            fcap[b] -= f;
+        }
+        mesh.point_data.push_back(scalar_array("beta", ps.beta));
+        mesh.point_data.push_back(vector_array("capillary_force", fcap));
+    }
     write_vtu(path, mesh);
 }
 
@@ -39,15 +82,17 @@ void write_contacts_vtu(const std::filesystem::path& path, const System& s) {
     VtkMesh mesh;
     mesh.points = s.particles.position;
     std::vector<Vec3> fn, ft;
-    std::vector<double> fmag, overlap, sliding;
+    std::vector<double> fmag, overlap, sliding, capillary;
     const auto& pos = s.particles.position;
     for (std::size_t k = 0; k < s.pairs.size(); ++k) {
-        if (!s.pairs.in_contact(k)) continue;
+        const double cap_force = s.pairs.capillary_force(k);
+        if (!s.pairs.in_contact(k) && cap_force == 0.0) continue;
+        capillary.push_back(cap_force);
         const auto a = static_cast<std::size_t>(s.pairs.i[k]);
         const auto b = static_cast<std::size_t>(s.pairs.j[k]);
         mesh.add_cell(vtk_line, {static_cast<std::int64_t>(a), static_cast<std::int64_t>(b)});
         const Vec3 n = (pos[b] - pos[a]).normalized();
-        const Vec3 f = s.pairs.force[k];
+        const Vec3 f = s.pairs.force[k] - cap_force * n; // the mechanical contact force
         const Vec3 normal = f.dot(n) * n;
         fn.push_back(normal);
         ft.push_back(f - normal);
@@ -61,6 +106,8 @@ void write_contacts_vtu(const std::filesystem::path& path, const System& s) {
     mesh.cell_data.push_back(scalar_array("normal_force_magnitude", std::move(fmag)));
     mesh.cell_data.push_back(scalar_array("overlap", std::move(overlap)));
     mesh.cell_data.push_back(scalar_array("sliding", std::move(sliding)));
+    if (!s.pairs.capillary.empty())
+        mesh.cell_data.push_back(scalar_array("capillary_force", std::move(capillary)));
     write_vtu(path, mesh);
 }
 

@@ -59,6 +59,23 @@ JsonObject& JsonObject::add(const std::string& key, const JsonObject& value) {
     children_.push_back(value);
     return *this;
 }
+JsonObject& JsonObject::add(const std::string& key,
+                            const std::vector<std::vector<double>>& rows) {
+    std::string s = "[";
+    for (std::size_t r = 0; r < rows.size(); ++r) {
+        if (r > 0) s += ',';
+        s += '[';
+        for (std::size_t i = 0; i < rows[r].size(); ++i) {
+            if (i > 0) s += ',';
+            s += json_number(rows[r][i]);
+        }
+        s += ']';
+    }
+    items_.emplace_back(key, s + "]");
+    nested_.push_back(false);
+    return *this;
+}
+
 JsonObject& JsonObject::add(const std::string& key, const std::vector<double>& values) {
     std::string s = "[";
     for (std::size_t i = 0; i < values.size(); ++i) {

@@ -23,6 +23,8 @@ class JsonObject {
     }
     JsonObject& add(const std::string& key, const JsonObject& value);
     JsonObject& add(const std::string& key, const std::vector<double>& values);
+    /// Nested arrays, e.g. a 3×3 tensor row by row.
+    JsonObject& add(const std::string& key, const std::vector<std::vector<double>>& rows);
 
     /// One line, no spaces after separators (for benchmark output).
     std::string line() const;

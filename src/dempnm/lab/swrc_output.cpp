@@ -2,6 +2,7 @@
 // throats.csv and the ParaView series pores.pvd / throats.pvd.
 #include "dempnm/core/timer.hpp"
 #include "dempnm/io/atomic_file.hpp"
+#include "dempnm/io/dem_output.hpp"
 #include "dempnm/io/json.hpp"
 #include "dempnm/io/vtk.hpp"
 #include "dempnm/lab/swrc.hpp"
@@ -94,35 +95,6 @@ void write_throats(const std::filesystem::path& path, const SwrcResult& r) {
     f.commit();
 }
 
-// Pores as tetrahedra: vertices at the sphere centres; a wall vertex becomes the projection of the
-// pore's sphere centroid on that wall.
-io::VtkMesh pore_mesh(const pnm::PoreNetwork& n, std::span<const Vec3> centres) {
-    io::VtkMesh m;
-    m.points.assign(centres.begin(), centres.end());
-    for (std::size_t p = 0; p < n.pore_count(); ++p) {
-        Vec3 mean = Vec3::Zero();
-        int ns = 0;
-        for (Index v : n.pore_vertices[p])
-            if (!pnm::is_wall_vertex(v)) {
-                mean += centres[v];
-                ++ns;
-            }
-        mean /= ns;
-        std::array<std::int64_t, 4> ids{};
-        for (int i = 0; i < 4; ++i) {
-            const Index v = n.pore_vertices[p][i];
-            if (pnm::is_wall_vertex(v)) {
-                ids[i] = static_cast<std::int64_t>(m.points.size());
-                m.points.push_back(n.specimen.wall(pnm::wall_of_vertex(v)).project(mean));
-            } else {
-                ids[i] = v;
-            }
-        }
-        m.add_cell(io::vtk_tetra, {ids[0], ids[1], ids[2], ids[3]});
-    }
-    return m;
-}
-
 io::VtkMesh throat_mesh(const pnm::PoreNetwork& n) {
     io::VtkMesh m;
     m.points = n.pore_centre;
@@ -138,7 +110,7 @@ void write_series(const std::filesystem::path& out, const SwrcResult& r,
     const auto& n = r.network;
     io::ensure_directory(out / "pores");
     io::ensure_directory(out / "throats");
-    io::VtkMesh pores = pore_mesh(n, centres);
+    io::VtkMesh pores = io::pore_mesh(n, centres);
     io::VtkMesh throats = throat_mesh(n);
     bool increasing = true;
     for (std::size_t k = 1; k < r.snapshots.size(); ++k)

@@ -1,0 +1,49 @@
+#include "dempnm/coupling/coupling_parameters.hpp"
+
+#include "dempnm/core/error.hpp"
+
+namespace dempnm::coupling {
+
+std::vector<ParamSpec> coupling_schema() {
+    return {
+        text_param("coupling.beta_rule", "smaller", {"smaller", "min", "mean", "edge"},
+                   "beta of a contact: the smaller particle's, min, mean, or over the facets of "
+                   "the edge (model-brief D1)"),
+        text_param("coupling.throat_radius", "msp", {"msp", "inscribed", "equivalent"},
+                   "throat radius r_t in beta = sum r_t^2 (water) / sum r_t^2 (D2)"),
+        number_param("coupling.gap_fraction", "-", 0.0, 0.0, 1.0,
+                     "capillary force also on pairs with surface gap < this x r_min (0 = "
+                     "contacts only, D4)"),
+        bool_param("coupling.trapping", true, "trapping of water clusters in the drainage (D12)"),
+        text_param("coupling.entry_pressure", "msp", {"msp", "inscribed"},
+                   "throat entry pressure: MS-P gamma/r_MSP or inscribed circle 2 gamma/r_ins (D11)"),
+        number_param("coupling.surface_tension", "N/m", 0.0728, 1e-4, 1.0,
+                     "water-air surface tension (D10)"),
+        number_param("coupling.lateral_alpha", "-", 2.0, 0.1, 1000.0,
+                     "network boundary at the lateral surface: largest orthogonal-sphere radius "
+                     "kept, x the largest radius"),
+        number_param("coupling.update_strain", "-", 0.005, 1e-6, 1.0,
+                     "re-extract the network when the axial strain since the last build exceeds "
+                     "this (D7)"),
+        number_param("coupling.update_displacement", "-", 0.25, 1e-4, 100.0,
+                     "... or when a particle has moved more than this x r_min (D7)"),
+    };
+}
+
+CouplingOptions coupling_options(const ParamSet& p) {
+    CouplingOptions o;
+    o.rule = parse_beta_rule(p.text("coupling.beta_rule"), "coupling.beta_rule");
+    o.radius = parse_throat_radius(p.text("coupling.throat_radius"), "coupling.throat_radius");
+    o.gap_fraction = p.number("coupling.gap_fraction");
+    o.trapping = p.flag("coupling.trapping");
+    o.network.entry_pressure = p.text("coupling.entry_pressure") == "inscribed"
+                                   ? pnm::EntryPressureMethod::inscribed
+                                   : pnm::EntryPressureMethod::msp;
+    o.network.surface_tension = p.number("coupling.surface_tension");
+    o.network.lateral_alpha = p.number("coupling.lateral_alpha");
+    o.update_strain = p.number("coupling.update_strain");
+    o.update_displacement = p.number("coupling.update_displacement");
+    return o;
+}
+
+} // namespace dempnm::coupling
