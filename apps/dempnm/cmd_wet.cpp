@@ -62,7 +62,8 @@ io::JsonObject state_json(const lab::WaterMeasures& m) {
 /// 3 trapped air) and volume.
 void write_pores(const std::filesystem::path& path, const coupling::CapillaryCoupling& water) {
     const pnm::PoreNetwork* net = water.network();
-    if (!net) return;
+    if (!net)
+        return;
     std::vector<double> phase, volume;
     for (std::size_t p = 0; p < net->pore_count(); ++p) {
         phase.push_back(static_cast<double>(water.pore_state()[p]));
@@ -76,15 +77,18 @@ void write_pores(const std::filesystem::path& path, const coupling::CapillaryCou
 
 void run_wet(const WetOptions& o) {
     ParamSet params = load_case("wet", o.case_path);
-    if (!std::isnan(o.suction)) params.set_number("wetting.suction", o.suction, "--suction");
+    if (!std::isnan(o.suction))
+        params.set_number("wetting.suction", o.suction, "--suction");
     const lab::WettingParams wp = lab::wetting_params(params);
     coupling::CouplingOptions co = coupling::coupling_options(params);
     co.suction = wp.suction;
-    if (o.specimen.empty()) throw CLI::RequiredError("--specimen");
+    if (o.specimen.empty())
+        throw CLI::RequiredError("--specimen");
     const std::filesystem::path spec = o.specimen;
     const std::filesystem::path ckpt = spec / "specimen.checkpoint";
     if (!std::filesystem::exists(ckpt))
-        throw InputError("--specimen " + o.specimen + ": no specimen.checkpoint in that folder "
+        throw InputError("--specimen " + o.specimen +
+                         ": no specimen.checkpoint in that folder "
                          "(expected a 'dempnm prepare' run folder)");
     dem::System sys;
     io::load_checkpoint(ckpt, sys);
@@ -93,7 +97,8 @@ void run_wet(const WetOptions& o) {
         std::printf("wet: the case and the specimen are valid (--check: nothing run)\n");
         return;
     }
-    if (o.out.empty()) throw CLI::RequiredError("--out");
+    if (o.out.empty())
+        throw CLI::RequiredError("--out");
     const int threads = use_threads(o.threads);
     const std::filesystem::path dir = o.out;
     std::filesystem::path work = dir;
@@ -110,8 +115,8 @@ void run_wet(const WetOptions& o) {
                         "axial_capillary_stress_Pa,chi,void_ratio,coordination_number,"
                         "unbalanced_force_ratio\n";
     std::string last_stage;
-    auto observer = [&](const std::string& stage, const dem::System& s,
-                        const lab::WaterMeasures& m, double fraction) {
+    auto observer = [&](const std::string& stage, const dem::System& s, const lab::WaterMeasures& m,
+                        double fraction) {
         if (stage != last_stage) {
             series.write(s, s.time);
             last_stage = stage;

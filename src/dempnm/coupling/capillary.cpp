@@ -11,35 +11,49 @@
 namespace dempnm::coupling {
 
 ThroatRadius parse_throat_radius(const std::string& text, const std::string& key) {
-    if (text == "msp") return ThroatRadius::msp;
-    if (text == "inscribed") return ThroatRadius::inscribed;
-    if (text == "equivalent") return ThroatRadius::equivalent;
+    if (text == "msp")
+        return ThroatRadius::msp;
+    if (text == "inscribed")
+        return ThroatRadius::inscribed;
+    if (text == "equivalent")
+        return ThroatRadius::equivalent;
     throw InputError(key + " = '" + text + "', expected 'msp', 'inscribed' or 'equivalent'");
 }
 
 dem::BetaRule parse_beta_rule(const std::string& text, const std::string& key) {
-    if (text == "smaller") return dem::BetaRule::smaller;
-    if (text == "min") return dem::BetaRule::min;
-    if (text == "mean") return dem::BetaRule::mean;
-    if (text == "edge") return dem::BetaRule::edge;
+    if (text == "smaller")
+        return dem::BetaRule::smaller;
+    if (text == "min")
+        return dem::BetaRule::min;
+    if (text == "mean")
+        return dem::BetaRule::mean;
+    if (text == "edge")
+        return dem::BetaRule::edge;
     throw InputError(key + " = '" + text + "', expected 'smaller', 'min', 'mean' or 'edge'");
 }
 
 const char* to_string(ThroatRadius r) {
     switch (r) {
-    case ThroatRadius::msp: return "msp";
-    case ThroatRadius::inscribed: return "inscribed";
-    case ThroatRadius::equivalent: return "equivalent";
+    case ThroatRadius::msp:
+        return "msp";
+    case ThroatRadius::inscribed:
+        return "inscribed";
+    case ThroatRadius::equivalent:
+        return "equivalent";
     }
     return "?";
 }
 
 const char* to_string(dem::BetaRule r) {
     switch (r) {
-    case dem::BetaRule::smaller: return "smaller";
-    case dem::BetaRule::min: return "min";
-    case dem::BetaRule::mean: return "mean";
-    case dem::BetaRule::edge: return "edge";
+    case dem::BetaRule::smaller:
+        return "smaller";
+    case dem::BetaRule::min:
+        return "min";
+    case dem::BetaRule::mean:
+        return "mean";
+    case dem::BetaRule::edge:
+        return "edge";
     }
     return "?";
 }
@@ -47,25 +61,30 @@ const char* to_string(dem::BetaRule r) {
 double throat_radius(const pnm::PoreNetwork& net, Index t, ThroatRadius choice) {
     const auto k = static_cast<std::size_t>(t);
     switch (choice) {
-    case ThroatRadius::msp: return net.throat_msp_radius[k];
-    case ThroatRadius::inscribed: return net.throat_inscribed_radius[k];
-    case ThroatRadius::equivalent: return net.throat_equivalent_radius[k];
+    case ThroatRadius::msp:
+        return net.throat_msp_radius[k];
+    case ThroatRadius::inscribed:
+        return net.throat_inscribed_radius[k];
+    case ThroatRadius::equivalent:
+        return net.throat_equivalent_radius[k];
     }
     return 0.0;
 }
 
 std::vector<double> particle_beta(const pnm::PoreNetwork& net,
-                                  std::span<const std::uint8_t> throat_invaded,
-                                  ThroatRadius radius, double no_throat_beta) {
+                                  std::span<const std::uint8_t> throat_invaded, ThroatRadius radius,
+                                  double no_throat_beta) {
     std::vector<double> beta(net.sphere_count, no_throat_beta);
     for (std::size_t p = 0; p < net.sphere_count; ++p) {
         double all = 0.0, water = 0.0;
         for (Index t : net.throats_of_particle(static_cast<Index>(p))) {
             const double r = throat_radius(net, t, radius);
             all += r * r;
-            if (!throat_invaded[static_cast<std::size_t>(t)]) water += r * r;
+            if (!throat_invaded[static_cast<std::size_t>(t)])
+                water += r * r;
         }
-        if (all > 0.0) beta[p] = water / all;
+        if (all > 0.0)
+            beta[p] = water / all;
     }
     return beta;
 }
@@ -86,7 +105,8 @@ dem::PairValueTable edge_beta(const pnm::PoreNetwork& net,
         for (int a = 0; a < 3; ++a) {
             const Index p = v[static_cast<std::size_t>(a)];
             const Index q = v[static_cast<std::size_t>((a + 1) % 3)];
-            if (pnm::is_wall_vertex(p) || pnm::is_wall_vertex(q)) continue;
+            if (pnm::is_wall_vertex(p) || pnm::is_wall_vertex(q))
+                continue;
             entries.push_back({dem::PairValueTable::key_of(vertex_id[static_cast<std::size_t>(p)],
                                                            vertex_id[static_cast<std::size_t>(q)]),
                                r * r, w});
@@ -176,7 +196,8 @@ void CapillaryCoupling::update(dem::System& s, const pnm::Specimen& outline, dou
     r_min_ = n ? *std::min_element(radii.begin(), radii.end()) : 0.0;
     strain_at_build_ = axial_strain;
     built_ = true;
-    if (s.particles.beta.size() != n) s.particles.beta.assign(n, 1.0);
+    if (s.particles.beta.size() != n)
+        s.particles.beta.assign(n, 1.0);
 
     if (!(opt_.suction > 0.0)) { // saturated at zero suction: no capillary force, no network
         s.capillary = dem::CapillaryParams{};
@@ -207,7 +228,8 @@ void CapillaryCoupling::update(dem::System& s, const pnm::Specimen& outline, dou
     for (std::size_t t = 0; t < net_->throat_count(); ++t) {
         const double r = throat_radius(*net_, static_cast<Index>(t), opt_.radius);
         all += r * r;
-        if (!throat_invaded_[t]) water += r * r;
+        if (!throat_invaded_[t])
+            water += r * r;
     }
     const std::vector<double> beta =
         particle_beta(*net_, throat_invaded_, opt_.radius, all > 0.0 ? water / all : 1.0);
@@ -224,13 +246,13 @@ void CapillaryCoupling::update(dem::System& s, const pnm::Specimen& outline, dou
                             : dem::PairValueTable{};
     s.refresh_capillary();
 
-    fig_.degree_of_saturation =
-        pnm::degree_of_saturation(pore_state_, net_->pore_volume, counted);
+    fig_.degree_of_saturation = pnm::degree_of_saturation(pore_state_, net_->pore_volume, counted);
     fig_.mean_beta = n ? beta_sum / static_cast<double>(n) : 1.0;
     fig_.pores = net_->pore_count();
     fig_.throats = net_->throat_count();
-    fig_.air_pores = static_cast<std::size_t>(std::count_if(
-        pore_state_.begin(), pore_state_.end(), [](pnm::PoreState x) { return !pnm::holds_water(x); }));
+    fig_.air_pores = static_cast<std::size_t>(
+        std::count_if(pore_state_.begin(), pore_state_.end(),
+                      [](pnm::PoreState x) { return !pnm::holds_water(x); }));
     fig_.trapped_water_pores = static_cast<std::size_t>(
         std::count(pore_state_.begin(), pore_state_.end(), pnm::PoreState::trapped_water));
     fig_.hidden_spheres = net_->hidden_sphere_count;
@@ -240,23 +262,30 @@ void CapillaryCoupling::update(dem::System& s, const pnm::Specimen& outline, dou
 }
 
 bool CapillaryCoupling::needs_update(const dem::System& s, double axial_strain) const {
-    if (!built_) return true;
-    if (!(opt_.suction > 0.0)) return false; // nothing depends on the geometry
-    if (std::abs(axial_strain - strain_at_build_) > opt_.update_strain) return true;
-    if (s.particles.size() != build_ids_.size()) return true;
+    if (!built_)
+        return true;
+    if (!(opt_.suction > 0.0))
+        return false; // nothing depends on the geometry
+    if (std::abs(axial_strain - strain_at_build_) > opt_.update_strain)
+        return true;
+    if (s.particles.size() != build_ids_.size())
+        return true;
     const double limit2 = std::pow(opt_.update_displacement * r_min_, 2);
     for (std::size_t p = 0; p < s.particles.size(); ++p) {
         const auto it = std::lower_bound(build_ids_.begin(), build_ids_.end(), s.particles.id[p]);
-        if (it == build_ids_.end() || *it != s.particles.id[p]) return true;
+        if (it == build_ids_.end() || *it != s.particles.id[p])
+            return true;
         const Vec3& x0 = build_positions_[static_cast<std::size_t>(it - build_ids_.begin())];
-        if ((s.particles.position[p] - x0).squaredNorm() > limit2) return true;
+        if ((s.particles.position[p] - x0).squaredNorm() > limit2)
+            return true;
     }
     return false;
 }
 
 bool CapillaryCoupling::maybe_update(dem::System& s, const pnm::Specimen& outline,
                                      double axial_strain) {
-    if (!needs_update(s, axial_strain)) return false;
+    if (!needs_update(s, axial_strain))
+        return false;
     update(s, outline, axial_strain);
     return true;
 }
@@ -289,7 +318,8 @@ class Unbytes {
     }
     template <class T> std::vector<T> get_vector() {
         const auto n = get<std::uint64_t>();
-        if (n > (s_.size() - at_) / sizeof(T)) fail();
+        if (n > (s_.size() - at_) / sizeof(T))
+            fail();
         std::vector<T> v(static_cast<std::size_t>(n));
         std::memcpy(static_cast<void*>(v.data()), s_.data() + at_, v.size() * sizeof(T));
         at_ += v.size() * sizeof(T);
@@ -302,7 +332,8 @@ class Unbytes {
 
   private:
     void need(std::size_t n) const {
-        if (s_.size() - at_ < n) fail();
+        if (s_.size() - at_ < n)
+            fail();
     }
     const std::string& s_;
     std::size_t at_ = 0;
@@ -336,7 +367,8 @@ std::string CapillaryCoupling::save_state() const {
 
 void CapillaryCoupling::load_state(const std::string& bytes) {
     Unbytes u(bytes);
-    if (u.get<std::uint32_t>() != state_magic) Unbytes::fail();
+    if (u.get<std::uint32_t>() != state_magic)
+        Unbytes::fail();
     const double suction = u.get<double>();
     if (suction != opt_.suction)
         throw InputError("coupling: the saved state is at suction " + std::to_string(suction) +
@@ -356,7 +388,8 @@ void CapillaryCoupling::load_state(const std::string& bytes) {
     fig_.network_builds = u.get<std::uint64_t>();
     fig_.network_seconds = u.get<double>();
     fig_.last_build_seconds = u.get<double>();
-    if (!u.done() || build_positions_.size() != build_ids_.size()) Unbytes::fail();
+    if (!u.done() || build_positions_.size() != build_ids_.size())
+        Unbytes::fail();
     net_.reset();
     map_.reset();
     pore_state_.clear();

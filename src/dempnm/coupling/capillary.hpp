@@ -42,8 +42,8 @@ double throat_radius(const pnm::PoreNetwork& net, Index t, ThroatRadius choice);
 /// `throat_invaded[t]` = 1 for an air-filled throat (D3: water unless air passed through it).
 /// A sphere without throats (hidden by the triangulation, D15) gets `no_throat_beta`.
 std::vector<double> particle_beta(const pnm::PoreNetwork& net,
-                                  std::span<const std::uint8_t> throat_invaded,
-                                  ThroatRadius radius, double no_throat_beta);
+                                  std::span<const std::uint8_t> throat_invaded, ThroatRadius radius,
+                                  double no_throat_beta);
 
 /// The same fraction over the facets that contain both spheres of an edge (BetaRule::edge),
 /// keyed by the spheres' ids `vertex_id[v]`.

@@ -15,8 +15,9 @@ std::vector<ParamSpec> coupling_schema() {
                      "capillary force also on pairs with surface gap < this x r_min (0 = "
                      "contacts only, D4)"),
         bool_param("coupling.trapping", true, "trapping of water clusters in the drainage (D12)"),
-        text_param("coupling.entry_pressure", "msp", {"msp", "inscribed"},
-                   "throat entry pressure: MS-P gamma/r_MSP or inscribed circle 2 gamma/r_ins (D11)"),
+        text_param(
+            "coupling.entry_pressure", "msp", {"msp", "inscribed"},
+            "throat entry pressure: MS-P gamma/r_MSP or inscribed circle 2 gamma/r_ins (D11)"),
         number_param("coupling.surface_tension", "N/m", 0.0728, 1e-4, 1.0,
                      "water-air surface tension (D10)"),
         number_param("coupling.lateral_alpha", "-", 2.0, 0.1, 1000.0,

@@ -54,7 +54,7 @@ inline double contact_beta(BetaRule rule, double r_i, double r_j, double beta_i,
 /// Settings of the capillary attraction in the engine. Off (suction 0) by default: the step is
 /// then exactly the dry one.
 struct CapillaryParams {
-    double suction = 0.0;      ///< s = u_a − u_w [Pa]; 0: no capillary force
+    double suction = 0.0; ///< s = u_a − u_w [Pa]; 0: no capillary force
     BetaRule rule = BetaRule::smaller;
     /// The force acts on contacts (overlap > 0) and, when > 0, on pairs whose surface gap is
     /// below gap_fraction · r_min (model-brief D4); the Verlet skin is widened to reach them.

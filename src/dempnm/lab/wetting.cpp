@@ -68,14 +68,16 @@ Mat3 boundary_stress(const System& s, double volume) {
     const auto& rad = s.particles.radius;
     for (const auto& w : s.planes)
         for (std::size_t c = 0; c < w.contacts.particle.size(); ++c) {
-            if (w.contacts.overlap[c] <= 0.0) continue;
+            if (w.contacts.overlap[c] <= 0.0)
+                continue;
             const auto p = static_cast<std::size_t>(w.contacts.particle[c]);
             const Vec3 x = pos[p] - (rad[p] - w.contacts.overlap[c]) * w.normal - centre;
             sigma += w.contacts.force[c] * x.transpose();
         }
     for (const auto& cy : s.cylinders)
         for (std::size_t c = 0; c < cy.contacts.particle.size(); ++c) {
-            if (cy.contacts.overlap[c] <= 0.0) continue;
+            if (cy.contacts.overlap[c] <= 0.0)
+                continue;
             const auto p = static_cast<std::size_t>(cy.contacts.particle[c]);
             const Vec3 radial = Vec3(pos[p].x() - cy.cx, pos[p].y() - cy.cy, 0.0).normalized();
             const Vec3 x = pos[p] + (rad[p] - cy.contacts.overlap[c]) * radial - centre;
@@ -154,8 +156,7 @@ class Wetting {
     /// unbalanced-force ratio is below its limit and the void ratio has stopped changing (less
     /// than 1e-5 over the last 10 chunks); the network follows the deformation by the update
     /// policy.
-    void relax(const std::string& stage, coupling::CapillaryCoupling& water, double f0,
-               double f1) {
+    void relax(const std::string& stage, coupling::CapillaryCoupling& water, double f0, double f1) {
         std::deque<double> history;
         SpecimenMeasures m = geo_.measure(s_);
         const std::int64_t start = s_.step_count;
@@ -164,15 +165,16 @@ class Wetting {
             set_servos(m);
             s_.run(chunk);
             geo_.update_areas(s_);
-            const double strain = height0_ > 0.0 ? (height0_ - (s_.planes[1].point.z() -
-                                                                 s_.planes[0].point.z())) /
-                                                       height0_
-                                                 : 0.0;
+            const double strain =
+                height0_ > 0.0
+                    ? (height0_ - (s_.planes[1].point.z() - s_.planes[0].point.z())) / height0_
+                    : 0.0;
             if (water.maybe_update(s_, mould_outline(s_), strain))
                 history.clear();
             m = geo_.measure(s_);
             history.push_back(m.void_ratio);
-            if (history.size() > 10) history.pop_front();
+            if (history.size() > 10)
+                history.pop_front();
             const double tol = p_.stress_tolerance * p_.net_stress;
             const bool on_target = std::abs(m.axial_stress - p_.net_stress) <= tol &&
                                    std::abs(m.radial_stress - p_.net_stress) <= tol;
@@ -187,11 +189,11 @@ class Wetting {
             if (on_target && steady && m.unbalanced_force_ratio < p_.unbalanced_force_ratio)
                 break;
             if (s_.step_count - start0_ > p_.max_steps)
-                throw NumericalError(stage + ": step limit wetting.max_steps = " +
-                                     std::to_string(p_.max_steps) + " reached (axial stress " +
-                                     std::to_string(m.axial_stress) + " Pa, radial stress " +
-                                     std::to_string(m.radial_stress) + " Pa, unbalanced force " +
-                                     std::to_string(m.unbalanced_force_ratio) + ")");
+                throw NumericalError(
+                    stage + ": step limit wetting.max_steps = " + std::to_string(p_.max_steps) +
+                    " reached (axial stress " + std::to_string(m.axial_stress) +
+                    " Pa, radial stress " + std::to_string(m.radial_stress) +
+                    " Pa, unbalanced force " + std::to_string(m.unbalanced_force_ratio) + ")");
         }
     }
 

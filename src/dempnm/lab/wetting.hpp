@@ -17,12 +17,12 @@
 namespace dempnm::lab {
 
 struct WettingParams {
-    double suction = 0.0;                  ///< s [Pa]
-    double net_stress = 10e3;              ///< σ_net on the platens and the lateral boundary [Pa]
-    double stress_tolerance = 0.01;        ///< allowed |σ − σ_net| / σ_net at equilibrium
-    double unbalanced_force_ratio = 1e-3;  ///< equilibrium below this (as the preparation)
-    double max_strain_rate = 200.0;        ///< cap on the servo walls' speed / size [1/s]
-    std::int64_t max_steps = 4000000;      ///< step budget of the whole procedure
+    double suction = 0.0;                 ///< s [Pa]
+    double net_stress = 10e3;             ///< σ_net on the platens and the lateral boundary [Pa]
+    double stress_tolerance = 0.01;       ///< allowed |σ − σ_net| / σ_net at equilibrium
+    double unbalanced_force_ratio = 1e-3; ///< equilibrium below this (as the preparation)
+    double max_strain_rate = 200.0;       ///< cap on the servo walls' speed / size [1/s]
+    std::int64_t max_steps = 4000000;     ///< step budget of the whole procedure
 };
 
 /// Keys wetting.* (and the coupling.* keys of coupling_schema()).
@@ -43,8 +43,8 @@ struct WaterMeasures {
     Mat3 capillary_stress = Mat3::Zero(); ///< Love–Weber of the capillary forces [Pa]
     double radial_contact_stress = 0.0;   ///< σ'_r = (σ_xx + σ_yy)/2 of the contact stress [Pa]
     double radial_capillary_stress = 0.0; ///< same of the capillary stress [Pa]
-    double chi = 0.0;        ///< (σ'_r − σ_net)/s (NaN when s = 0)
-    double chi_check = 0.0;  ///< −σ_cap,rr / s
+    double chi = 0.0;                     ///< (σ'_r − σ_net)/s (NaN when s = 0)
+    double chi_check = 0.0;               ///< −σ_cap,rr / s
     SpecimenMeasures specimen;
 };
 

@@ -34,10 +34,10 @@ TEST(Beta, ParticleBetaIsTheWaterShareOfItsThroatsSquaredRadii) {
     const auto net = hand_network();
     const auto beta = coupling::particle_beta(net, invaded, ThroatRadius::msp, -1.0);
     ASSERT_EQ(beta.size(), 4u);
-    EXPECT_DOUBLE_EQ(beta[0], 1.0 / (1.0 + 4.0));             // t0 water, t1 air
+    EXPECT_DOUBLE_EQ(beta[0], 1.0 / (1.0 + 4.0));               // t0 water, t1 air
     EXPECT_DOUBLE_EQ(beta[1], (1.0 + 9.0) / (1.0 + 4.0 + 9.0)); // t0, t2 water; t1 air
-    EXPECT_DOUBLE_EQ(beta[2], 1.0);                            // t0, t2 both water
-    EXPECT_DOUBLE_EQ(beta[3], 9.0 / (4.0 + 9.0));              // t1 air, t2 water
+    EXPECT_DOUBLE_EQ(beta[2], 1.0);                             // t0, t2 both water
+    EXPECT_DOUBLE_EQ(beta[3], 9.0 / (4.0 + 9.0));               // t1 air, t2 water
     // The radius choice: r_ins doubles every radius, which cancels in the ratio; r_eq all equal.
     const auto ins = coupling::particle_beta(net, invaded, ThroatRadius::inscribed, -1.0);
     EXPECT_DOUBLE_EQ(ins[3], 9.0 / 13.0);

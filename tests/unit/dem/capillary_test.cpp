@@ -135,7 +135,7 @@ System wet_mould() {
     dempnm::Rng rng(4);
     for (auto& b : s.particles.beta)
         b = rng.uniform(0.0, 1.0);
-    s.capillary.suction = 2.0;  // s π r² ≈ 6e-6 N against weights of ≈ 5e-5 N
+    s.capillary.suction = 2.0; // s π r² ≈ 6e-6 N against weights of ≈ 5e-5 N
     s.capillary.rule = BetaRule::edge;
     s.capillary.gap_fraction = 0.05;
     for (std::int64_t a = 0; a < 150; a += 3)

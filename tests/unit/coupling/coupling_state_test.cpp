@@ -1,0 +1,58 @@
+// The coupling's policy state survives a checkpoint: its bytes read back to the same state, a
+// state of another suction is refused, and malformed bytes are a clear error.
+#include "dempnm/core/error.hpp"
+#include "dempnm/coupling/capillary.hpp"
+
+#include <gtest/gtest.h>
+
+using namespace dempnm;
+
+namespace {
+
+dem::System four_spheres() {
+    dem::System s;
+    const double r = 1e-5;
+    s.particles.add(Vec3(0, 0, 0), r, 2650.0, 7);
+    s.particles.add(Vec3(2 * r, 0, 0), r, 2650.0, 3);
+    s.particles.add(Vec3(0, 2 * r, 0), r, 2650.0, 5);
+    s.particles.add(Vec3(0, 0, 2 * r), r, 2650.0, 1);
+    return s;
+}
+
+} // namespace
+
+TEST(CouplingState, SaveLoadRoundTripAndPolicy) {
+    coupling::CouplingOptions o;
+    o.suction = 0.0; // no network needed: the state of the policy alone
+    o.update_displacement = 0.25;
+    coupling::CapillaryCoupling a(o);
+    dem::System s = four_spheres();
+    EXPECT_TRUE(a.needs_update(s, 0.0)) << "never built";
+    pnm::Specimen box;
+    a.update(s, box, 0.01);
+    EXPECT_FALSE(a.needs_update(s, 0.5)) << "at s = 0 nothing depends on the geometry";
+    const std::string bytes = a.save_state();
+    coupling::CapillaryCoupling b(o);
+    b.load_state(bytes);
+    EXPECT_EQ(b.save_state(), bytes);
+
+    coupling::CouplingOptions other = o;
+    other.suction = 1e3;
+    coupling::CapillaryCoupling c(other);
+    EXPECT_THROW(c.load_state(bytes), InputError) << "a state of another suction";
+    EXPECT_THROW(b.load_state(bytes.substr(0, bytes.size() / 2)), InputError);
+    EXPECT_THROW(b.load_state("junk"), InputError);
+}
+
+TEST(CouplingState, MapFollowsStableIdsAcrossResorts) {
+    dem::System s = four_spheres();
+    const coupling::ParticleVertexMap map(s);
+    EXPECT_EQ(map.id(0), 1);
+    EXPECT_EQ(map.id(3), 7);
+    auto index = map.dem_index(s);
+    EXPECT_EQ(index[0], 3u); // id 1 is the fourth particle
+    s.particles.permute({3, 2, 1, 0});
+    index = map.dem_index(s);
+    EXPECT_EQ(index[0], 0u); // after the re-sort it is the first
+    EXPECT_EQ(s.particles.id[index[3]], 7);
+}
