@@ -171,17 +171,79 @@ double throat_entry_pressure(const NetworkOptions& o, double r_msp, double r_ins
                : entry_pressure_inscribed(o.surface_tension, o.contact_angle, r_ins);
 }
 
-PoreNetwork build_pore_network(std::span<const Vec3> centres, std::span<const double> radii,
-                               const Specimen& specimen, const NetworkOptions& options) {
-    validate(centres, radii, specimen, options);
-    PoreNetwork net;
-    net.specimen = specimen;
-    net.sphere_count = centres.size();
-    const Timer timer;
+namespace {
 
+/// Drop the cells of a cylinder's lateral surface, from the hull inwards (module comment):
+/// `dropped` holds the cells already outside and receives the peeled ones.
+template <class RegionOf>
+void peel_lateral_cells(const Triangulation& tri, std::span<const double> radii,
+                        const Specimen& specimen, const NetworkOptions& options,
+                        const RegionOf& region_of, std::vector<std::uint8_t>& dropped) {
+    const std::size_t ncell = tri.cells.size();
+    const double r_max = *std::max_element(radii.begin(), radii.end());
+    const double alpha2 = std::pow(options.lateral_alpha * r_max, 2);
+    std::vector<std::uint8_t> tested(ncell, 0);
+    std::deque<Index> queue;
+    for (std::size_t c = 0; c < ncell; ++c) {
+        bool outer = false;
+        for (Index n : tri.neighbours[c])
+            outer = outer || n < 0 || dropped[n];
+        if (outer && !dropped[c])
+            queue.push_back(static_cast<Index>(c));
+    }
+    while (!queue.empty()) {
+        const Index c = queue.front();
+        queue.pop_front();
+        if (dropped[c] || tested[c])
+            continue;
+        tested[c] = 1;
+        Vec3 o;
+        double rho2 = 0.0;
+        const bool ok = orthocentre(region_of(tri.cells[c]), o, rho2);
+        const bool outside = !ok || !o.allFinite() || rho2 > alpha2 ||
+                             specimen.radial_distance(o) > specimen.radius ||
+                             o[specimen.axis] < specimen.axial_min ||
+                             o[specimen.axis] > specimen.axial_max;
+        if (!outside)
+            continue;
+        dropped[c] = 1;
+        for (Index n : tri.neighbours[c])
+            if (n >= 0 && !dropped[n])
+                queue.push_back(n);
+    }
+}
+
+/// The triangulation of a specimen with its walls as vertices (ids −1 − w) and the cells
+/// outside it marked: spanning two opposite walls, made of walls only, or (cylinder) peeled.
+struct SpecimenCells {
+    Triangulation tri;
+    std::array<WallPlane, wall_count> walls{};
+    std::vector<std::uint8_t> dropped;
+};
+
+std::array<RegionVertex, 4> cell_region(const std::array<Index, 4>& c,
+                                        const std::array<WallPlane, wall_count>& walls,
+                                        std::span<const Vec3> centres,
+                                        std::span<const double> radii) {
+    std::array<RegionVertex, 4> r{};
+    for (int i = 0; i < 4; ++i) {
+        if (is_wall_vertex(c[i])) {
+            r[i].is_wall = true;
+            r[i].wall = walls[wall_of_vertex(c[i])];
+        } else {
+            r[i].centre = centres[c[i]];
+            r[i].radius = radii[c[i]];
+        }
+    }
+    return r;
+}
+
+SpecimenCells specimen_cells(std::span<const Vec3> centres, std::span<const double> radii,
+                             const Specimen& specimen, const NetworkOptions& options) {
+    SpecimenCells out;
     // Walls as huge spheres whose surface touches the wall plane (YADE addBoundingPlane).
     const std::uint8_t mask = specimen.wall_mask();
-    std::array<WallPlane, wall_count> walls{};
+    auto& walls = out.walls;
     std::vector<Vec3> far_centres;
     std::vector<double> far_radii;
     std::vector<int> far_wall;
@@ -206,83 +268,90 @@ PoreNetwork build_pore_network(std::span<const Vec3> centres, std::span<const do
         far_radii.push_back(far_radius);
         far_wall.push_back(w);
     }
-
-    Triangulation tri = regular_triangulation(centres, radii, far_centres, far_radii);
-    net.stats.triangulation_seconds = timer.seconds();
-    const Timer geometry_timer;
-
+    out.tri = regular_triangulation(centres, radii, far_centres, far_radii);
+    auto& tri = out.tri;
     const std::size_t ncell = tri.cells.size();
-    net.stats.finite_cells = ncell;
     // Vertex ids: extra sphere k → wall far_wall[k].
     for (auto& c : tri.cells)
         for (auto& v : c)
             if (v < 0)
                 v = -1 - far_wall[wall_of_vertex(v)];
-
-    const auto region_of = [&](const std::array<Index, 4>& c) {
-        std::array<RegionVertex, 4> r{};
-        for (int i = 0; i < 4; ++i) {
-            if (is_wall_vertex(c[i])) {
-                r[i].is_wall = true;
-                r[i].wall = walls[wall_of_vertex(c[i])];
-            } else {
-                r[i].centre = centres[c[i]];
-                r[i].radius = radii[c[i]];
-            }
-        }
-        return r;
-    };
-    const auto cell_walls = [&](const std::array<Index, 4>& c) {
+    // Cells outside the specimen: spanning two opposite walls or made of walls only.
+    out.dropped.assign(ncell, 0);
+    for (std::size_t c = 0; c < ncell; ++c) {
         unsigned m = 0;
-        for (Index v : c)
+        for (Index v : tri.cells[c])
             if (is_wall_vertex(v))
                 m |= 1u << wall_of_vertex(v);
-        return m;
-    };
-
-    // Cells outside the specimen: spanning two opposite walls or made of walls only.
-    std::vector<std::uint8_t> dropped(ncell, 0);
-    for (std::size_t c = 0; c < ncell; ++c) {
-        const unsigned m = cell_walls(tri.cells[c]);
         bool spans = std::popcount(m) >= 4;
         for (int a = 0; a < 3; ++a)
             spans = spans || ((m >> (2 * a)) & 3u) == 3u;
-        dropped[c] = spans ? 1 : 0;
+        out.dropped[c] = spans ? 1 : 0;
     }
     // Cylinder: peel from the hull inwards (module comment).
-    if (specimen.shape == SpecimenShape::cylinder) {
-        const double r_max = *std::max_element(radii.begin(), radii.end());
-        const double alpha2 = std::pow(options.lateral_alpha * r_max, 2);
-        std::vector<std::uint8_t> tested(ncell, 0);
-        std::deque<Index> queue;
-        for (std::size_t c = 0; c < ncell; ++c) {
-            bool outer = false;
-            for (Index n : tri.neighbours[c])
-                outer = outer || n < 0 || dropped[n];
-            if (outer && !dropped[c])
-                queue.push_back(static_cast<Index>(c));
-        }
-        while (!queue.empty()) {
-            const Index c = queue.front();
-            queue.pop_front();
-            if (dropped[c] || tested[c])
+    if (specimen.shape == SpecimenShape::cylinder)
+        peel_lateral_cells(
+            tri, radii, specimen, options,
+            [&](const std::array<Index, 4>& c) { return cell_region(c, walls, centres, radii); },
+            out.dropped);
+    return out;
+}
+
+} // namespace
+
+std::vector<std::array<Index, 3>> lateral_surface(std::span<const Vec3> centres,
+                                                  std::span<const double> radii,
+                                                  const Specimen& specimen,
+                                                  const NetworkOptions& options) {
+    validate(centres, radii, specimen, options);
+    if (specimen.shape != SpecimenShape::cylinder)
+        throw InputError("pore network: the lateral surface is defined for a cylindrical "
+                         "specimen only");
+    const SpecimenCells cells = specimen_cells(centres, radii, specimen, options);
+    std::vector<std::array<Index, 3>> facets;
+    for (std::size_t c = 0; c < cells.tri.cells.size(); ++c) {
+        if (cells.dropped[c])
+            continue;
+        const auto& v = cells.tri.cells[c];
+        for (int j = 0; j < 4; ++j) {
+            const Index n = cells.tri.neighbours[c][j];
+            if (n >= 0 && !cells.dropped[n])
                 continue;
-            tested[c] = 1;
-            Vec3 o;
-            double rho2 = 0.0;
-            const bool ok = orthocentre(region_of(tri.cells[c]), o, rho2);
-            const bool outside = !ok || !o.allFinite() || rho2 > alpha2 ||
-                                 specimen.radial_distance(o) > specimen.radius ||
-                                 o[specimen.axis] < specimen.axial_min ||
-                                 o[specimen.axis] > specimen.axial_max;
-            if (!outside)
-                continue;
-            dropped[c] = 1;
-            for (Index n : tri.neighbours[c])
-                if (n >= 0 && !dropped[n])
-                    queue.push_back(n);
+            // A positively oriented cell (v0, v1, v2, v3): the facet (j+1, j+2, j+3) opposite
+            // vertex j faces away from it for even j, towards it for odd j.
+            std::array<Index, 3> f{v[(j + 1) % 4], v[(j + 2) % 4], v[(j + 3) % 4]};
+            if (j % 2 == 1)
+                std::swap(f[1], f[2]);
+            int nwall = 0;
+            for (Index x : f)
+                nwall += is_wall_vertex(x) ? 1 : 0;
+            if (nwall <= 1)
+                facets.push_back(f);
         }
     }
+    return facets;
+}
+
+PoreNetwork build_pore_network(std::span<const Vec3> centres, std::span<const double> radii,
+                               const Specimen& specimen, const NetworkOptions& options) {
+    validate(centres, radii, specimen, options);
+    PoreNetwork net;
+    net.specimen = specimen;
+    net.sphere_count = centres.size();
+    const Timer timer;
+
+    const std::uint8_t mask = specimen.wall_mask();
+    SpecimenCells cells = specimen_cells(centres, radii, specimen, options);
+    const Triangulation& tri = cells.tri;
+    const auto& walls = cells.walls;
+    const std::vector<std::uint8_t>& dropped = cells.dropped;
+    net.stats.triangulation_seconds = timer.seconds();
+    const Timer geometry_timer;
+    const std::size_t ncell = tri.cells.size();
+    net.stats.finite_cells = ncell;
+    const auto region_of = [&](const std::array<Index, 4>& c) {
+        return cell_region(c, walls, centres, radii);
+    };
 
     std::vector<Index> pore_of_cell(ncell, -1);
     std::vector<Index> cell_of_pore;

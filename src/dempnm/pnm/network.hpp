@@ -166,4 +166,16 @@ double throat_entry_pressure(const NetworkOptions& options, double r_msp, double
 PoreNetwork build_pore_network(std::span<const Vec3> centres, std::span<const double> radii,
                                const Specimen& specimen, const NetworkOptions& options = {});
 
+/// The lateral surface of a cylindrical specimen (the flexible membrane of a triaxial test): the
+/// facets between the cells kept by the peeling above and the peeled (or infinite) ones, each
+/// oriented outward (counter-clockwise seen from outside, for the cells' positive orientation).
+/// Vertex ids as in PoreNetwork: a sphere index, or −1 − w for platen w; a facet has at most one
+/// platen vertex (it then stands for the strip between its sphere edge and the platen). Only the
+/// triangulation and the peeling are computed, not the pore geometry. Throws InputError like
+/// build_pore_network, and for a box specimen.
+std::vector<std::array<Index, 3>> lateral_surface(std::span<const Vec3> centres,
+                                                  std::span<const double> radii,
+                                                  const Specimen& specimen,
+                                                  const NetworkOptions& options = {});
+
 } // namespace dempnm::pnm

@@ -1,0 +1,151 @@
+#pragma once
+// The flexible lateral boundary of a triaxial specimen (model-brief §5.2; Kuhn 1995, Cheung &
+// O'Sullivan 2008): a surface of triangles through the centres of the boundary particles, taken
+// from the regular triangulation that the pore network builds (pnm::lateral_surface: the facets
+// between the cells kept and the cells peeled at a cylinder's lateral surface). Each triangle of
+// vector area A n pushes each of its three vertex particles with −σ3 A n / 3. Where the surface
+// meets a platen, a facet with a platen vertex stands for the strip between its two particles'
+// edge (a, b) and the edge's projection on the platen: the quad (a, b, P(b), P(a)), whose force
+// −σ3 A n goes half to a and half to b (the particles next to a platen carry the membrane down to
+// it). Areas and normals follow the particles every step (the ForceHook); the topology is rebuilt
+// by the driver between chunks of steps (maybe_rebuild: every `rebuild_interval` steps, or when a
+// vertex has moved more than `rebuild_displacement` mean radii since the last build).
+//
+// Radius offset (documented in docs/architecture.md): the surface through the centres lies about
+// a radius d inside the specimen's real surface. The real surface is taken as the parallel
+// surface at distance d = the mean radius of the vertex particles. By Steiner's formula for a
+// polyhedral surface offset along its outward normals, area and enclosed volume of the offset
+// surface are A_d = A + 2 M d and V_d = V + A d + M d², with M = Σ_e ½ L_e θ_e the integrated mean
+// curvature (L_e the length of an interior edge, θ_e its signed exterior dihedral angle). The
+// platen edges are not offset (the platens are the real top and bottom). For a cylinder of radius
+// R and height H this is exact: A_d = 2π(R+d)H, V_d = π(R+d)²H. The membrane forces are scaled by
+// A_d / A so that their total is σ3 A_d, and the membrane's part of the Love–Weber stress puts
+// each vertex force at the particle's surface (r_i along the force), so that at equilibrium the
+// Love–Weber radial stress over V_d equals σ3 (exactly for a cylinder).
+//
+// Volume: the divergence theorem with the field F = (x, y, 0)/2 (div F = 1), whose flux through
+// the flat platens is zero, so that V = Σ_facets ∫ F·n dA over the lateral surface alone (exact
+// for flat triangles: A n · F(centroid)).
+//
+// Fail-safe: a distant rigid cylinder (the System's cylinders[0], velocity-controlled, radius =
+// the largest radial extent + `failsafe_gap` largest radii, set at each rebuild); the particles
+// that ever touched it are counted (checked between chunks). Closedness: every interior edge of the
+// surface must be shared by exactly two facets with opposite directions; `open_edges` counts those
+// that are not (0 for a closed surface).
+#include "dempnm/core/types.hpp"
+#include "dempnm/dem/force_hook.hpp"
+#include "dempnm/dem/system.hpp"
+
+#include <array>
+#include <cstdint>
+#include <set>
+#include <string>
+#include <vector>
+
+namespace dempnm::coupling {
+
+struct MembraneParams {
+    double pressure = 10e3;               ///< σ3 [Pa], compression positive
+    std::int64_t rebuild_interval = 2000; ///< steps between topology rebuilds (0: never by count)
+    double rebuild_displacement = 0.5;    ///< rebuild when a vertex moved more than this × mean r
+    double lateral_alpha = 2.0;           ///< peeling test, × the largest radius (pnm)
+    double failsafe_gap = 4.0;            ///< fail-safe cylinder beyond the extent, × largest r
+    bool radius_offset = true;            ///< correct area and volume for the radius offset
+};
+
+/// The membrane's shape now (soil-mechanics sizes, m², m³).
+struct MembraneGeometry {
+    double centre_area = 0.0;    ///< surface through the centres (strips included)
+    double centre_volume = 0.0;  ///< enclosed by it and the platens
+    double mean_curvature = 0.0; ///< M = Σ_e ½ L_e θ_e [m]
+    double offset = 0.0;         ///< d [m]
+    double area = 0.0;           ///< A + 2 M d (or A without the offset correction)
+    double volume = 0.0;         ///< V + A d + M d² (or V)
+};
+
+class Membrane final : public dem::ForceHook {
+  public:
+    explicit Membrane(const MembraneParams& p) : p_(p) {}
+    Membrane(const Membrane&) = delete;
+    Membrane& operator=(const Membrane&) = delete;
+
+    /// Bind to `s` (kept by pointer) with its platens planes[bottom], planes[top]: installs the
+    /// fail-safe cylinder as cylinders[0] (replacing any), adds itself as a hook and builds the
+    /// topology. Throws NumericalError if the surface cannot be built.
+    void attach(dem::System& s, std::size_t bottom, std::size_t top);
+    /// Bind to `s` again after loading a checkpoint and load_state (no rebuild). Call once per
+    /// System: each call adds the hook.
+    void reattach(dem::System& s, std::size_t bottom, std::size_t top);
+
+    /// Rebuild the topology from the current positions.
+    void rebuild();
+    /// Between chunks: rebuild if the policy says so (returns true then), and count the particles
+    /// touching the fail-safe cylinder.
+    bool after_chunk();
+
+    void add_particle_forces(const dem::ParticleStore& particles, std::span<Vec3> force,
+                             std::span<Vec3> torque) override;
+
+    double pressure() const { return p_.pressure; }
+    void set_pressure(double p) { p_.pressure = p; }
+    const MembraneParams& params() const { return p_; }
+
+    /// Shape from the current positions.
+    MembraneGeometry geometry() const;
+    /// Σ F_i ⊗ (r_i F̂_i)-style Love–Weber moment of the last step's membrane forces acting at the
+    /// particle surfaces [N m], tension positive (divide by the volume for a stress).
+    Mat3 love_weber_moment() const;
+    /// Σ |F_i| of the last step's vertex forces [N].
+    double total_force() const;
+
+    std::size_t facet_count() const { return facets_.size(); }
+    std::size_t vertex_count() const { return vertex_id_.size(); }
+    std::size_t open_edges() const { return open_edges_; }
+    std::int64_t rebuilds() const { return rebuilds_; }
+    std::size_t escaped_particles() const { return escaped_.size(); }
+    /// Largest number of open edges seen at a rebuild.
+    std::size_t max_open_edges() const { return max_open_edges_; }
+
+    /// Corners of every facet for output: triangles (3 points) and strips (4 points).
+    std::vector<std::vector<Vec3>> facet_polygons() const;
+
+    /// Opaque state for checkpoints (topology, build references, counters) and its restore.
+    std::string save_state() const;
+    void load_state(const std::string& bytes);
+
+  private:
+    /// A facet: corner keys (≥ 0: membrane vertex k; < 0: vertex k projected on platen w,
+    /// key −1 − (2k + w), w = 0 bottom, 1 top); 3 corners (triangle) or 4 (strip).
+    struct Facet {
+        std::array<std::int64_t, 4> corner{};
+        int n = 3;
+    };
+    struct Edge {
+        std::int64_t u, v; ///< corner keys, directed as in facet f1
+        std::uint32_t f1, f2;
+    };
+    void remap(const dem::ParticleStore& particles);
+    Vec3 corner(std::int64_t key, const dem::ParticleStore& particles) const;
+    Vec3 facet_area_vector(const Facet& f, const dem::ParticleStore& particles) const;
+    void build_edges();
+    MembraneGeometry shape(const dem::ParticleStore& particles, std::vector<Vec3>* areas) const;
+    void place_failsafe();
+
+    MembraneParams p_;
+    dem::System* s_ = nullptr;
+    std::size_t bottom_ = 0, top_ = 1;
+    std::vector<std::int64_t> vertex_id_;   ///< stable particle id of each vertex
+    std::vector<std::size_t> vertex_index_; ///< its current particle index
+    std::vector<Vec3> vertex_at_build_;
+    std::vector<Facet> facets_;
+    std::vector<Edge> edges_;
+    std::vector<Vec3> vertex_force_; ///< last step
+    std::vector<Vec3> area_scratch_;
+    double mean_radius_ = 0.0;
+    std::size_t open_edges_ = 0, max_open_edges_ = 0;
+    std::int64_t rebuilds_ = 0;
+    std::int64_t built_at_step_ = 0;
+    std::set<std::int64_t> escaped_;
+};
+
+} // namespace dempnm::coupling

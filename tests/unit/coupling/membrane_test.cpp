@@ -1,0 +1,188 @@
+// The flexible membrane (coupling/membrane): forces, area and enclosed volume against closed forms
+// on arrangements whose answer is known, closedness, state round trip, and the Love–Weber radial
+// stress at isotropic equilibrium of a lattice held by the membrane.
+#include "dempnm/core/error.hpp"
+#include "dempnm/coupling/membrane.hpp"
+#include "dempnm/dem/measure.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace dempnm {
+namespace {
+
+dem::PlaneWall platen(const std::string& name, double z, double nz) {
+    dem::PlaneWall w;
+    w.name = name;
+    w.point = Vec3(0, 0, z);
+    w.normal = Vec3(0, 0, nz);
+    return w;
+}
+
+/// Concentric rings of spheres (radius r) at spacing s in aligned layers, the outer ring of
+/// n_outer spheres at radius R; platens tangent to the first and last layers.
+struct Rings {
+    dem::System s;
+    double R = 0, H = 0, r = 0;
+    std::size_t outer = 0;
+};
+
+Rings make_rings(int n_outer, int layers, double s_space, double r) {
+    Rings g;
+    g.r = r;
+    g.R = n_outer * s_space / (2.0 * pi);
+    g.H = (layers - 1) * s_space + 2.0 * r;
+    std::int64_t id = 0;
+    const int rings = static_cast<int>(std::ceil(g.R / s_space));
+    for (int l = 0; l < layers; ++l) {
+        const double z = r + l * s_space;
+        g.s.particles.add(Vec3(0, 0, z), r, 2700.0, id++);
+        for (int k = rings; k >= 1; --k) {
+            const double rk = k == rings ? g.R : g.R * k / rings;
+            const int n =
+                k == rings ? n_outer : static_cast<int>(std::round(2 * pi * rk / s_space));
+            for (int j = 0; j < n; ++j) {
+                const double a = 2 * pi * (j + 0.25 * (k % 2)) / n;
+                g.s.particles.add(Vec3(rk * std::cos(a), rk * std::sin(a), z), r, 2700.0, id++);
+            }
+        }
+    }
+    g.s.planes.push_back(platen("bottom", 0.0, 1.0));
+    g.s.planes.push_back(platen("top", g.H, -1.0));
+    return g;
+}
+
+/// A simple cubic lattice of n × n × layers touching spheres of radius r, platens tangent.
+dem::System make_lattice(int n, int layers, double r) {
+    dem::System s;
+    std::int64_t id = 0;
+    const double a = 2.0 * r;
+    const double off = 0.5 * (n - 1) * a;
+    for (int l = 0; l < layers; ++l)
+        for (int i = 0; i < n; ++i)
+            for (int j = 0; j < n; ++j)
+                s.particles.add(Vec3(i * a - off, j * a - off, r + l * a), r, 2700.0, id++);
+    s.planes.push_back(platen("bottom", 0.0, 1.0));
+    s.planes.push_back(platen("top", layers * a, -1.0));
+    return s;
+}
+
+std::vector<Vec3> membrane_forces(dem::System& s, coupling::Membrane& m) {
+    std::vector<Vec3> f(s.particles.size(), Vec3::Zero()), t(s.particles.size(), Vec3::Zero());
+    m.add_particle_forces(s.particles, f, t);
+    return f;
+}
+
+TEST(Membrane, ForcesOnACylinderOfRingsSumToPressureTimesOffsetArea) {
+    Rings g = make_rings(24, 8, 20e-6, 9e-6);
+    coupling::MembraneParams p;
+    p.pressure = 10e3;
+    p.lateral_alpha = 3.0; // a sparse arrangement: keep the peeling off the outer rings
+    coupling::Membrane m(p);
+    m.attach(g.s, 0, 1);
+    EXPECT_EQ(m.open_edges(), 0u);
+    const auto f = membrane_forces(g.s, m);
+    double radial = 0.0;
+    Vec3 sum = Vec3::Zero();
+    std::size_t loaded = 0;
+    for (std::size_t k = 0; k < f.size(); ++k) {
+        const Vec3& x = g.s.particles.position[k];
+        const Vec3 rhat = Vec3(x.x(), x.y(), 0).normalized();
+        if (f[k].squaredNorm() > 0) {
+            ++loaded;
+            radial -= f[k].dot(rhat);
+        }
+        sum += f[k];
+    }
+    EXPECT_EQ(loaded, 24u * 8u); // the outer rings only
+    // The offset surface of the 24-gon prism: area (P + 2π r) H with the perimeter
+    // P = 48 R sin(π/24); each vertex force is the sum of two faces' forces, whose normals are
+    // ±π/24 off the radial direction, so the radial sum is σ3 A_d cos(π/24), and it is within
+    // 1.2 % of σ3 times the area of the round cylinder of radius R + r.
+    const double n = 24;
+    const double a_d = (2 * n * g.R * std::sin(pi / n) + 2 * pi * g.r) * g.H;
+    EXPECT_NEAR(radial / (p.pressure * a_d * std::cos(pi / n)), 1.0, 1e-3);
+    const double exact = p.pressure * 2 * pi * (g.R + g.r) * g.H;
+    EXPECT_NEAR(radial / exact, 1.0, 0.012);
+    EXPECT_LT(sum.norm(), 1e-9 * exact); // a closed tube: the forces balance
+    const auto geo = m.geometry();
+    EXPECT_NEAR(geo.area / a_d, 1.0, 1e-9);
+    EXPECT_NEAR(geo.area / (2 * pi * (g.R + g.r) * g.H), 1.0, 0.01);
+    EXPECT_NEAR(geo.mean_curvature / (pi * g.H), 1.0, 1e-6); // Σ ½ L θ of a prism = π H
+    EXPECT_NEAR(geo.volume / (pi * std::pow(g.R + g.r, 2) * g.H), 1.0, 0.015);
+}
+
+TEST(Membrane, VolumeOfACubicLatticeWithinOnePercent) {
+    const double r = 10e-6;
+    for (int n : {6, 8}) {
+        dem::System s = make_lattice(n, 8, r);
+        coupling::Membrane m(coupling::MembraneParams{});
+        m.attach(s, 0, 1);
+        EXPECT_EQ(m.open_edges(), 0u) << n;
+        const double exact = std::pow(n * 2 * r, 2) * 8 * 2 * r; // the lattice's cells
+        const auto geo = m.geometry();
+        EXPECT_NEAR(geo.volume / exact, 1.0, 0.01) << n;
+        // Through the centres: the square prism of side (n − 1) 2r.
+        EXPECT_NEAR(geo.centre_volume / (std::pow((n - 1) * 2 * r, 2) * 16 * r), 1.0, 1e-9);
+        EXPECT_NEAR(geo.centre_area / (4 * (n - 1) * 2 * r * 16 * r), 1.0, 1e-9);
+    }
+}
+
+TEST(Membrane, StateRoundTripKeepsTheTopology) {
+    dem::System s = make_lattice(5, 6, 10e-6);
+    coupling::Membrane a(coupling::MembraneParams{});
+    a.attach(s, 0, 1);
+    const auto fa = membrane_forces(s, a);
+    coupling::Membrane b(coupling::MembraneParams{});
+    b.load_state(a.save_state());
+    dem::System s2 = s;
+    s2.clear_hooks();
+    b.reattach(s2, 0, 1);
+    const auto fb = membrane_forces(s2, b);
+    ASSERT_EQ(fa.size(), fb.size());
+    for (std::size_t k = 0; k < fa.size(); ++k)
+        EXPECT_EQ(fa[k], fb[k]);
+    EXPECT_EQ(a.facet_count(), b.facet_count());
+    EXPECT_THROW(b.load_state(a.save_state().substr(0, 20)), InputError);
+}
+
+TEST(Membrane, IsotropicEquilibriumGivesLoveWeberRadialStressEqualToThePressure) {
+    // A frictionless cubic lattice of touching spheres held by the membrane and two servo
+    // platens at the same stress: straight force chains, equilibrium in a few thousand steps.
+    // The offset correction is exact for a round specimen; at the four sharp corners of an
+    // n × n lattice it spreads the corners' share over the faces, and the radial stress comes
+    // out low by ≈ (1 − π/4)/n² + π/(4 n²) ... : 1.6 % at n = 12 (4 % at n = 6).
+    const double r = 10e-6, sigma = 10e3;
+    dem::System s = make_lattice(12, 6, r);
+    s.contact.friction = 0.0;
+    s.wall_contact.friction = 0.0;
+    s.neighbours.parallel_min_items = 1u << 30; // one thread: a shared CI machine
+    coupling::MembraneParams p;
+    p.pressure = sigma;
+    p.rebuild_interval = 0;
+    p.rebuild_displacement = 0.0;
+    coupling::Membrane m(p);
+    m.attach(s, 0, 1);
+    for (int it = 0; it < 40; ++it) {
+        const auto g = m.geometry();
+        const double area = g.volume / (s.planes[1].point.z() - s.planes[0].point.z());
+        for (auto& w : s.planes) {
+            w.area = area;
+            w.control = dem::WallControl::servo;
+            w.servo.target_stress = sigma;
+            w.servo.max_speed = 1e-3;
+        }
+        s.run(200);
+    }
+    const auto g = m.geometry();
+    const Mat3 lw = dem::love_weber_stress(s, g.volume) + m.love_weber_moment() / g.volume;
+    const double radial = -0.5 * (lw(0, 0) + lw(1, 1));
+    const double axial = -lw(2, 2);
+    EXPECT_NEAR(radial / sigma, 1.0, 0.02);
+    EXPECT_NEAR(axial / sigma, 1.0, 0.02);
+    EXPECT_LT(dem::unbalanced_force_ratio(s), 1e-2);
+}
+
+} // namespace
+} // namespace dempnm
