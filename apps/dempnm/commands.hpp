@@ -17,6 +17,7 @@ void register_bench_dem(CLI::App& bench);
 void register_bench_pnm(CLI::App& bench);
 void register_prepare(CLI::App& app);
 void register_swrc(CLI::App& app);
+void register_triaxial(CLI::App& app);
 
 /// A specimen prepared into a run folder (packing.csv, specimen.checkpoint, summary.json,
 /// curves/preparation.csv, ParaView series).

@@ -4,15 +4,17 @@
 #include "dempnm/dem/dem_parameters.hpp"
 #include "dempnm/lab/specimen.hpp"
 #include "dempnm/lab/swrc.hpp"
+#include "dempnm/lab/triaxial.hpp"
 
 namespace dempnm::app {
 
-std::vector<std::string> case_commands() { return {"run", "prepare", "swrc"}; }
+std::vector<std::string> case_commands() { return {"run", "prepare", "swrc", "triaxial"}; }
 
 std::vector<ParamSpec> case_schema(const std::string& command) {
     if (command == "run") return run_schema();
     if (command == "prepare") return join_schemas({lab::specimen_schema(), dem::dem_schema()});
     if (command == "swrc") return lab::swrc_schema();
+    if (command == "triaxial") return lab::triaxial_schema();
     std::string names;
     for (const auto& c : case_commands()) names += (names.empty() ? "" : ", ") + c;
     throw InputError("print-defaults: unknown command '" + command + "', expected one of " + names);

@@ -1,5 +1,6 @@
 #include "dempnm/coupling/membrane.hpp"
 
+#include "dempnm/core/bytes.hpp"
 #include "dempnm/core/error.hpp"
 #include "dempnm/pnm/network.hpp"
 
@@ -16,20 +17,12 @@ constexpr std::int64_t projected_key(std::int64_t vertex, int platen) {
     return -1 - (2 * vertex + platen);
 }
 
-// Little-endian byte packing for save_state / load_state.
 template <class T> void put(std::string& out, const T& v) {
-    char b[sizeof(T)];
-    std::memcpy(b, &v, sizeof(T));
-    out.append(b, sizeof(T));
+    put_bytes(out, v);
 }
 
 template <class T> T get(const std::string& in, std::size_t& at) {
-    if (at + sizeof(T) > in.size())
-        throw InputError("membrane state: truncated (" + std::to_string(in.size()) + " bytes)");
-    T v;
-    std::memcpy(&v, in.data() + at, sizeof(T));
-    at += sizeof(T);
-    return v;
+    return get_bytes<T>(in, at, "membrane state");
 }
 
 } // namespace
@@ -153,6 +146,7 @@ void Membrane::rebuild() {
     vertex_force_.assign(vertex_id_.size(), Vec3::Zero());
     ++rebuilds_;
     built_at_step_ = s_->step_count;
+    curvature_ = geometry().mean_curvature;
     place_failsafe();
 }
 
@@ -267,8 +261,16 @@ MembraneGeometry Membrane::geometry() const {
 void Membrane::add_particle_forces(const dem::ParticleStore& ps, std::span<Vec3> force,
                                    std::span<Vec3> /*torque*/) {
     remap(ps);
-    const MembraneGeometry g = shape(ps, &area_scratch_);
-    const double scale = g.centre_area > 0.0 ? g.area / g.centre_area : 1.0;
+    // Per step: the facets' area vectors only. The integrated mean curvature M of the offset
+    // correction changes slowly and is refreshed between chunks (after_chunk, rebuild).
+    area_scratch_.resize(facets_.size());
+    double a_c = 0.0;
+    for (std::size_t f = 0; f < facets_.size(); ++f) {
+        area_scratch_[f] = facet_area_vector(facets_[f], ps);
+        a_c += area_scratch_[f].norm();
+    }
+    const double d = p_.radius_offset ? mean_radius_ : 0.0;
+    const double scale = a_c > 0.0 ? (a_c + 2.0 * curvature_ * d) / a_c : 1.0;
     const double p = p_.pressure * scale;
     std::fill(vertex_force_.begin(), vertex_force_.end(), Vec3::Zero());
     for (std::size_t f = 0; f < facets_.size(); ++f) {
@@ -325,6 +327,8 @@ bool Membrane::after_chunk() {
     }
     if (due)
         rebuild();
+    else
+        curvature_ = geometry().mean_curvature;
     return due;
 }
 
@@ -364,6 +368,7 @@ std::string Membrane::save_state() const {
     put(b, static_cast<std::uint64_t>(escaped_.size()));
     for (std::int64_t id : escaped_)
         put(b, id);
+    put(b, curvature_);
     return b;
 }
 
@@ -404,6 +409,7 @@ void Membrane::load_state(const std::string& b) {
     escaped_.clear();
     for (std::size_t k = 0; k < ne; ++k)
         escaped_.insert(get<std::int64_t>(b, at));
+    curvature_ = get<double>(b, at);
     if (at != b.size())
         throw InputError("membrane state: " + std::to_string(b.size() - at) + " trailing bytes");
     build_edges();

@@ -142,6 +142,7 @@ class Membrane final : public dem::ForceHook {
     std::vector<Vec3> vertex_force_; ///< last step
     std::vector<Vec3> area_scratch_;
     double mean_radius_ = 0.0;
+    double curvature_ = 0.0; ///< M of the offset correction, refreshed between chunks
     std::size_t open_edges_ = 0, max_open_edges_ = 0;
     std::int64_t rebuilds_ = 0;
     std::int64_t built_at_step_ = 0;

@@ -48,6 +48,11 @@ JsonObject& JsonObject::add(const std::string& key, bool value) {
     nested_.push_back(false);
     return *this;
 }
+JsonObject& JsonObject::add_null(const std::string& key) {
+    items_.emplace_back(key, "null");
+    nested_.push_back(false);
+    return *this;
+}
 JsonObject& JsonObject::add(const std::string& key, const std::string& value) {
     items_.emplace_back(key, json_string(value));
     nested_.push_back(false);

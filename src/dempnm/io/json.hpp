@@ -17,6 +17,8 @@ class JsonObject {
         return add(key, static_cast<std::int64_t>(value));
     }
     JsonObject& add(const std::string& key, bool value);
+    /// `key: null` (a value that does not apply, e.g. the degree of saturation of a dry test).
+    JsonObject& add_null(const std::string& key);
     JsonObject& add(const std::string& key, const std::string& value);
     JsonObject& add(const std::string& key, const char* value) {
         return add(key, std::string(value));

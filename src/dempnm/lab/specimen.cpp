@@ -4,6 +4,7 @@
 #include "dempnm/core/timer.hpp"
 #include "dempnm/dem/measure.hpp"
 #include "dempnm/lab/cloud.hpp"
+#include "dempnm/lab/specimen_boundary.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -121,35 +122,20 @@ std::vector<GradingPoint> read_grading_curve(const std::string& path) {
 }
 
 void SpecimenGeometry::update_areas(System& s) const {
-    const double h = s.planes[1].point.z() - s.planes[0].point.z();
-    if (cylinder) {
-        auto& c = s.cylinders[0];
-        const double a = pi * c.radius * c.radius;
-        s.planes[0].area = s.planes[1].area = a;
-        c.height = h;
-    } else {
-        const double wx = s.planes[3].point.x() - s.planes[2].point.x();
-        const double wy = s.planes[5].point.y() - s.planes[4].point.y();
-        s.planes[0].area = s.planes[1].area = wx * wy;
-        s.planes[2].area = s.planes[3].area = wy * h;
-        s.planes[4].area = s.planes[5].area = wx * h;
-    }
+    SpecimenBoundary::rigid(s).update_areas(s);
 }
 
 SpecimenMeasures SpecimenGeometry::measure(const System& s) const {
     SpecimenMeasures m;
-    m.height = s.planes[1].point.z() - s.planes[0].point.z();
+    const SpecimenBoundary b = SpecimenBoundary::rigid(s);
+    m.height = b.height(s);
+    m.volume = b.volume(s);
+    m.radial_stress = b.lateral_stress(s);
     if (cylinder) {
-        const auto& c = s.cylinders[0];
-        m.radius = c.radius;
-        m.volume = pi * c.radius * c.radius * m.height;
-        m.radial_stress = c.stress();
+        m.radius = s.cylinders[0].radius;
     } else {
         m.width_x = s.planes[3].point.x() - s.planes[2].point.x();
         m.width_y = s.planes[5].point.y() - s.planes[4].point.y();
-        m.volume = m.width_x * m.width_y * m.height;
-        m.radial_stress = 0.25 * (s.planes[2].stress() + s.planes[3].stress() +
-                                  s.planes[4].stress() + s.planes[5].stress());
     }
     m.axial_stress = s.planes[1].stress();
     for (double r : s.particles.radius) m.solid_volume += 4.0 / 3.0 * pi * r * r * r;

@@ -1,0 +1,677 @@
+#include "dempnm/lab/triaxial.hpp"
+
+#include "dempnm/core/bytes.hpp"
+#include "dempnm/core/error.hpp"
+#include "dempnm/core/progress.hpp"
+#include "dempnm/core/timer.hpp"
+#include "dempnm/dem/measure.hpp"
+#include "dempnm/io/atomic_file.hpp"
+#include "dempnm/io/checkpoint.hpp"
+#include "dempnm/io/dem_output.hpp"
+#include "dempnm/lab/specimen_boundary.hpp"
+#include "dempnm/lab/stages.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+namespace dempnm::lab {
+
+std::vector<ParamSpec> triaxial_schema() {
+    const coupling::MembraneParams m;
+    return {
+        number_param("triaxial.confining_stress", "Pa", 10e3, 1e-3, 1e9,
+                     "net confining stress sigma_3 (> 0)"),
+        number_param("triaxial.axial_strain_target", "-", 0.20, 1e-4, 0.6,
+                     "shear ends at this axial strain"),
+        number_param("triaxial.inertial_number", "-", 1e-3, 1e-7, 1.0,
+                     "I = rate d50 sqrt(rho/sigma_3) setting the strain rate"),
+        number_param("triaxial.strain_rate", "1/s", 0.0, 0.0, 1e9,
+                     "axial strain rate; 0 = from the inertial number"),
+        text_param("triaxial.lateral_boundary", "membrane", {"membrane", "cylinder"},
+                   "flexible membrane, or the rigid mould servo-controlled to sigma_3"),
+        number_param("triaxial.critical_window", "-", 0.05, 1e-4, 0.5,
+                     "critical state = means over the last this much axial strain"),
+        number_param("triaxial.output_strain_interval", "-", 0.002, 1e-6, 0.1,
+                     "axial strain between rows of triaxial.csv"),
+        number_param("triaxial.checkpoint_strain_interval", "-", 0.01, 1e-6, 1.0,
+                     "axial strain between checkpoints along the shear"),
+        number_param("triaxial.snapshot_strain_interval", "-", 0.02, 0.0, 1.0,
+                     "axial strain between ParaView snapshots (0 = start and end only)"),
+        number_param("triaxial.stress_tolerance", "-", 0.02, 1e-6, 1.0,
+                     "consolidation: allowed |stress - sigma_3| / sigma_3"),
+        number_param("triaxial.unbalanced_force_ratio", "-", 5e-3, 1e-7, 1.0,
+                     "consolidation ends below this unbalanced-force ratio"),
+        number_param("triaxial.max_servo_strain_rate", "1/s", 200.0, 1e-6, 1e9,
+                     "cap on the servo walls' speed / specimen size"),
+        integer_param("triaxial.consolidation_max_steps", 300000, 0, 4000000000000,
+                      "consolidation ends after this many steps even if not in equilibrium "
+                      "(reported in summary.json; 0 = no limit)"),
+        integer_param("triaxial.chunk", 200, 1, 1000000, "steps between measurements"),
+        integer_param("triaxial.max_steps", 100000000, 1, 4000000000000,
+                      "step limit of the whole test"),
+        integer_param(
+            "membrane.rebuild_interval", m.rebuild_interval, 0, 1000000000,
+            "steps between rebuilds of the membrane's triangles (0 = by displacement only)"),
+        number_param("membrane.rebuild_displacement", "-", m.rebuild_displacement, 0.0, 100.0,
+                     "rebuild when a membrane particle moved this many mean radii (0 = off)"),
+        number_param("membrane.lateral_alpha", "-", m.lateral_alpha, 0.1, 100.0,
+                     "peeling of the lateral surface, x the largest radius"),
+        number_param("membrane.failsafe_gap", "-", m.failsafe_gap, 0.0, 1000.0,
+                     "fail-safe cylinder beyond the specimen, x the largest radius"),
+        bool_param("membrane.radius_offset", m.radius_offset,
+                   "correct the membrane's area and volume for the particles' radius"),
+    };
+}
+
+TriaxialParams triaxial_params(const ParamSet& p) {
+    TriaxialParams t;
+    t.confining_stress = p.number("triaxial.confining_stress");
+    t.axial_strain_target = p.number("triaxial.axial_strain_target");
+    t.inertial_number = p.number("triaxial.inertial_number");
+    t.strain_rate = p.number("triaxial.strain_rate");
+    t.lateral_boundary = p.text("triaxial.lateral_boundary");
+    t.critical_window = p.number("triaxial.critical_window");
+    t.output_strain_interval = p.number("triaxial.output_strain_interval");
+    t.checkpoint_strain_interval = p.number("triaxial.checkpoint_strain_interval");
+    t.snapshot_strain_interval = p.number("triaxial.snapshot_strain_interval");
+    t.stress_tolerance = p.number("triaxial.stress_tolerance");
+    t.unbalanced_force_ratio = p.number("triaxial.unbalanced_force_ratio");
+    t.max_servo_strain_rate = p.number("triaxial.max_servo_strain_rate");
+    t.chunk = p.integer("triaxial.chunk");
+    t.consolidation_max_steps = p.integer("triaxial.consolidation_max_steps");
+    t.max_steps = p.integer("triaxial.max_steps");
+    t.membrane.rebuild_interval = p.integer("membrane.rebuild_interval");
+    t.membrane.rebuild_displacement = p.number("membrane.rebuild_displacement");
+    t.membrane.lateral_alpha = p.number("membrane.lateral_alpha");
+    t.membrane.failsafe_gap = p.number("membrane.failsafe_gap");
+    t.membrane.radius_offset = p.flag("membrane.radius_offset");
+    t.membrane.pressure = t.confining_stress;
+    if (t.critical_window > t.axial_strain_target)
+        throw InputError("triaxial.critical_window = " + std::to_string(t.critical_window) +
+                         " is larger than triaxial.axial_strain_target = " +
+                         std::to_string(t.axial_strain_target));
+    return t;
+}
+
+std::string triaxial_csv_header() {
+    return "step,axial_strain,volumetric_strain,void_ratio,deviator_stress_Pa,mean_stress_Pa,"
+           "axial_stress_Pa,radial_stress_Pa,contact_axial_stress_Pa,contact_radial_stress_Pa,"
+           "capillary_axial_stress_Pa,capillary_radial_stress_Pa,degree_of_saturation,"
+           "coordination_number,mechanical_coordination_number,fabric_anisotropy,"
+           "inertial_number\n";
+}
+
+std::string triaxial_csv_row(const TriaxialRow& r) {
+    char b[512];
+    std::snprintf(b, sizeof b,
+                  "%lld,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,"
+                  "%.9g\n",
+                  static_cast<long long>(r.step), r.axial_strain, r.volumetric_strain, r.void_ratio,
+                  r.deviator_stress, r.mean_stress, r.axial_stress, r.radial_stress,
+                  r.contact_axial_stress, r.contact_radial_stress, r.capillary_axial_stress,
+                  r.capillary_radial_stress, r.degree_of_saturation, r.coordination,
+                  r.mechanical_coordination, r.fabric_anisotropy, r.inertial_number);
+    return b;
+}
+
+namespace {
+
+double friction_angle_deg(double s1, double s3) {
+    if (!(s1 + s3 > 0.0))
+        return 0.0;
+    return std::asin(std::clamp((s1 - s3) / (s1 + s3), -1.0, 1.0)) * 180.0 / pi;
+}
+
+} // namespace
+
+TriaxialFigures triaxial_figures(const std::vector<TriaxialRow>& rows, double window) {
+    TriaxialFigures f;
+    if (rows.empty())
+        return f;
+    for (const auto& r : rows)
+        if (r.deviator_stress > f.peak.deviator_stress || &r == &rows.front())
+            f.peak = r;
+    f.peak_friction_deg = friction_angle_deg(f.peak.axial_stress, f.peak.radial_stress);
+    const double end = rows.back().axial_strain;
+    int n = 0;
+    TriaxialRow& c = f.critical;
+    for (const auto& r : rows) {
+        if (r.axial_strain < end - window)
+            continue;
+        ++n;
+        c.axial_strain += r.axial_strain;
+        c.deviator_stress += r.deviator_stress;
+        c.axial_stress += r.axial_stress;
+        c.radial_stress += r.radial_stress;
+        c.void_ratio += r.void_ratio;
+        c.contact_radial_stress += r.contact_radial_stress;
+        c.mean_stress += r.mean_stress;
+    }
+    if (n > 0) {
+        const double k = 1.0 / n;
+        c.axial_strain *= k;
+        c.deviator_stress *= k;
+        c.axial_stress *= k;
+        c.radial_stress *= k;
+        c.void_ratio *= k;
+        c.contact_radial_stress *= k;
+        c.mean_stress *= k;
+    }
+    f.critical_friction_deg = friction_angle_deg(c.axial_stress, c.radial_stress);
+    // −dε_v/dε_a: least-squares slope over windows of at least 1 % strain (and 3 rows).
+    f.max_dilatancy = -1e300;
+    for (std::size_t a = 0; a < rows.size(); ++a) {
+        std::size_t b = a;
+        while (b < rows.size() && (b - a < 2 || rows[b].axial_strain - rows[a].axial_strain < 0.01))
+            ++b;
+        if (b >= rows.size())
+            break;
+        double sx = 0, sy = 0, sxx = 0, sxy = 0;
+        const double m = static_cast<double>(b - a + 1);
+        for (std::size_t k = a; k <= b; ++k) {
+            sx += rows[k].axial_strain;
+            sy += rows[k].volumetric_strain;
+            sxx += rows[k].axial_strain * rows[k].axial_strain;
+            sxy += rows[k].axial_strain * rows[k].volumetric_strain;
+        }
+        const double den = m * sxx - sx * sx;
+        if (den > 0.0)
+            f.max_dilatancy = std::max(f.max_dilatancy, -(m * sxy - sx * sy) / den);
+    }
+    if (f.max_dilatancy == -1e300)
+        f.max_dilatancy = 0.0;
+    return f;
+}
+
+namespace {
+
+constexpr const char* state_name = "triaxial.state";
+constexpr const char* checkpoint_name = "triaxial.checkpoint";
+constexpr std::uint32_t state_version = 1;
+
+/// Mass-weighted median diameter [m].
+double d50_of(const dem::ParticleStore& ps) {
+    std::vector<std::pair<double, double>> dm;
+    double total = 0.0;
+    for (std::size_t k = 0; k < ps.size(); ++k) {
+        dm.emplace_back(2.0 * ps.radius[k], ps.mass[k]);
+        total += ps.mass[k];
+    }
+    std::sort(dm.begin(), dm.end());
+    double acc = 0.0;
+    for (const auto& [d, m] : dm) {
+        acc += m;
+        if (acc >= 0.5 * total)
+            return d;
+    }
+    return dm.empty() ? 0.0 : dm.back().first;
+}
+
+double fabric_anisotropy(const dem::System& s) {
+    Mat3 phi = Mat3::Zero();
+    std::size_t n = 0;
+    for (std::size_t k = 0; k < s.pairs.size(); ++k) {
+        if (!s.pairs.in_contact(k))
+            continue;
+        const Vec3 d = (s.particles.position[static_cast<std::size_t>(s.pairs.j[k])] -
+                        s.particles.position[static_cast<std::size_t>(s.pairs.i[k])])
+                           .normalized();
+        phi += d * d.transpose();
+        ++n;
+    }
+    if (n == 0)
+        return 0.0;
+    phi /= static_cast<double>(n);
+    const Mat3 dev = phi - Mat3::Identity() * (phi.trace() / 3.0);
+    const double a = 7.5 * std::sqrt(1.5 * (dev.array() * dev.array()).sum());
+    return dev(2, 2) >= 0.0 ? a : -a;
+}
+
+/// The state that is not in the System: written beside the checkpoint.
+struct ShearState {
+    double h0 = 0, v0 = 0, solid_volume = 0, strain_rate = 0, d50 = 0, density = 0;
+    std::int64_t shear_start_step = 0, consolidation_steps = 0;
+    double next_output = 0, next_checkpoint = 0, next_snapshot = 0;
+    double consolidation_seconds = 0;
+    TriaxialRow consolidation;
+    double consolidation_lw_radial = 0, equilibrium_reached = 0, consolidation_ufr = 0;
+    std::vector<TriaxialRow> rows;
+    std::string membrane, water;
+
+    std::string save(std::int64_t step) const {
+        std::string b;
+        put_bytes(b, state_version);
+        put_bytes(b, step);
+        for (double v : {h0, v0, solid_volume, strain_rate, d50, density, next_output,
+                         next_checkpoint, next_snapshot, consolidation_seconds,
+                         consolidation_lw_radial, equilibrium_reached, consolidation_ufr})
+            put_bytes(b, v);
+        put_bytes(b, shear_start_step);
+        put_bytes(b, consolidation_steps);
+        put_bytes(b, consolidation);
+        put_bytes(b, static_cast<std::uint64_t>(rows.size()));
+        for (const auto& r : rows)
+            put_bytes(b, r);
+        put_string(b, membrane);
+        put_string(b, water);
+        return b;
+    }
+    /// Returns the step the state belongs to.
+    std::int64_t load(const std::string& b) {
+        std::size_t at = 0;
+        const char* w = "triaxial.state";
+        if (get_bytes<std::uint32_t>(b, at, w) != state_version)
+            throw InputError("triaxial.state: unknown version");
+        const auto step = get_bytes<std::int64_t>(b, at, w);
+        for (double* v : {&h0, &v0, &solid_volume, &strain_rate, &d50, &density, &next_output,
+                          &next_checkpoint, &next_snapshot, &consolidation_seconds,
+                          &consolidation_lw_radial, &equilibrium_reached, &consolidation_ufr})
+            *v = get_bytes<double>(b, at, w);
+        shear_start_step = get_bytes<std::int64_t>(b, at, w);
+        consolidation_steps = get_bytes<std::int64_t>(b, at, w);
+        consolidation = get_bytes<TriaxialRow>(b, at, w);
+        rows.resize(get_bytes<std::uint64_t>(b, at, w));
+        for (auto& r : rows)
+            r = get_bytes<TriaxialRow>(b, at, w);
+        membrane = get_string(b, at, w);
+        water = get_string(b, at, w);
+        return step;
+    }
+};
+
+std::string read_file(const std::filesystem::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    if (!in)
+        throw InputError(p.string() + ": cannot open");
+    std::ostringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+}
+
+class Triaxial {
+  public:
+    Triaxial(const TriaxialParams& p, const TriaxialRun& run, WaterCoupling* water)
+        : p_(p), run_(run), water_(water), membrane_(p.membrane) {}
+
+    io::JsonObject execute() {
+        Timer timer;
+        const auto& dir = run_.out_dir;
+        const bool resume = std::filesystem::exists(dir / checkpoint_name) &&
+                            std::filesystem::exists(dir / state_name);
+        io::ensure_directory(dir);
+        if (!run_.case_toml.empty())
+            io::write_text_file(dir / "run.toml", run_.case_toml);
+        series_ = std::make_unique<io::DemSnapshotSeries>(dir);
+        membrane_series_ = std::make_unique<io::PvdSeries>(dir / "membrane.pvd");
+        if (resume) {
+            restore();
+        } else {
+            io::load_checkpoint(run_.specimen_dir / "specimen.checkpoint", s_);
+            consolidate();
+            checkpoint();
+        }
+        shear();
+        return summary(timer.seconds());
+    }
+
+  private:
+    bool membrane() const { return p_.lateral_boundary == "membrane"; }
+
+    void bind() {
+        boundary_ =
+            membrane() ? SpecimenBoundary::flexible(membrane_) : SpecimenBoundary::rigid(s_);
+    }
+
+    double axial_strain() const { return (st_.h0 - boundary_.height(s_)) / st_.h0; }
+
+    TriaxialRow measure() {
+        boundary_.update_areas(s_);
+        TriaxialRow r;
+        r.step = s_.step_count;
+        const double v = boundary_.volume(s_);
+        r.axial_strain = st_.h0 > 0 ? axial_strain() : 0.0;
+        r.volumetric_strain = st_.v0 > 0 ? (st_.v0 - v) / st_.v0 : 0.0;
+        r.void_ratio = v / st_.solid_volume - 1.0;
+        r.axial_stress = 0.5 * (s_.planes[0].stress() + s_.planes[1].stress());
+        r.radial_stress = boundary_.lateral_stress(s_);
+        r.deviator_stress = r.axial_stress - r.radial_stress;
+        r.mean_stress = (r.axial_stress + 2.0 * r.radial_stress) / 3.0;
+        Mat3 lw = dem::love_weber_stress(s_, v);
+        if (membrane())
+            lw += membrane_.love_weber_moment() / v;
+        if (water_) {
+            const Mat3 cap = water_->capillary_stress(s_, v);
+            lw -= cap;
+            r.capillary_axial_stress = -cap(2, 2);
+            r.capillary_radial_stress = -0.5 * (cap(0, 0) + cap(1, 1));
+            r.degree_of_saturation = water_->degree_of_saturation();
+        }
+        r.contact_axial_stress = -lw(2, 2);
+        r.contact_radial_stress = -0.5 * (lw(0, 0) + lw(1, 1));
+        const auto cc = dem::count_contacts(s_);
+        r.coordination = cc.coordination;
+        r.mechanical_coordination = cc.mechanical_coordination;
+        r.fabric_anisotropy = fabric_anisotropy(s_);
+        const double p = std::max(r.mean_stress, 1e-30);
+        r.inertial_number =
+            st_.strain_rate * st_.d50 * std::sqrt(st_.density * s_.integrator.density_scale / p);
+        return r;
+    }
+
+    void consolidate() {
+        Timer t;
+        const std::int64_t start = s_.step_count;
+        const dem::ParticleStore& ps = s_.particles;
+        st_.solid_volume = 0.0;
+        for (double r : ps.radius)
+            st_.solid_volume += 4.0 / 3.0 * pi * r * r * r;
+        st_.d50 = d50_of(ps);
+        st_.density = ps.mass[0] / (4.0 / 3.0 * pi * std::pow(ps.radius[0], 3));
+        s_.integrator.gravity = Vec3::Zero();
+        if (membrane()) {
+            membrane_.set_pressure(p_.confining_stress);
+            membrane_.attach(s_, SpecimenBoundary::bottom, SpecimenBoundary::top);
+        }
+        bind();
+        EquilibriumTarget target;
+        target.axial_stress = target.lateral_stress = p_.confining_stress;
+        target.stress_tolerance = p_.stress_tolerance * p_.confining_stress;
+        target.unbalanced_force_ratio = p_.unbalanced_force_ratio;
+        target.max_strain_rate = p_.max_servo_strain_rate;
+        target.max_stage_steps = p_.consolidation_max_steps;
+        Progress progress("consolidation", run_.quiet);
+        const auto observe = [&](const dem::System& s, const EquilibriumReport& r) {
+            progress.update(std::min(1.0, 1e-3 / std::max(r.unbalanced_force_ratio, 1e-3)),
+                            "sa=" + std::to_string(r.axial_stress / 1e3) +
+                                " kPa ufr=" + std::to_string(r.unbalanced_force_ratio) + " step " +
+                                std::to_string(s.step_count));
+        };
+        EquilibriumReport eq = servo_to_equilibrium(s_, boundary_, target, p_.chunk, p_.max_steps,
+                                                    "isotropic unloading to sigma_3", observe);
+        if (water_) {
+            water_->attach(s_);
+            eq = servo_to_equilibrium(s_, boundary_, target, p_.chunk, p_.max_steps, "wetting",
+                                      observe);
+        }
+        st_.equilibrium_reached = eq.reached ? 1.0 : 0.0;
+        st_.consolidation_ufr = eq.unbalanced_force_ratio;
+        progress.finish("equilibrium at step " + std::to_string(s_.step_count));
+        st_.h0 = boundary_.height(s_);
+        st_.v0 = boundary_.volume(s_);
+        st_.strain_rate = p_.strain_rate > 0.0
+                              ? p_.strain_rate
+                              : p_.inertial_number /
+                                    (st_.d50 * std::sqrt(st_.density * s_.integrator.density_scale /
+                                                         p_.confining_stress));
+        st_.consolidation = measure();
+        st_.consolidation_steps = s_.step_count - start;
+        st_.consolidation_seconds = t.seconds();
+        st_.shear_start_step = s_.step_count;
+        st_.next_output = 0.0;
+        st_.next_checkpoint = p_.checkpoint_strain_interval;
+        st_.next_snapshot = 0.0;
+        st_.rows.clear();
+        start_shear();
+    }
+
+    void start_shear() {
+        // The lateral servo must follow the shear's radial expansion (about ε̇/2, more when
+        // dilating): its speed cap is at least 20 ε̇ × the radius.
+        boundary_.servo(s_, p_.confining_stress, p_.confining_stress,
+                        std::max(p_.max_servo_strain_rate, 20.0 * st_.strain_rate));
+        auto& top = s_.planes[SpecimenBoundary::top];
+        top.control = dem::WallControl::velocity;
+        top.velocity = Vec3(0, 0, -st_.strain_rate * st_.h0);
+        auto& bottom = s_.planes[SpecimenBoundary::bottom];
+        bottom.control = dem::WallControl::velocity;
+        bottom.velocity = Vec3::Zero();
+    }
+
+    void checkpoint() {
+        if (membrane())
+            st_.membrane = membrane_.save_state();
+        if (water_)
+            st_.water = water_->save_state();
+        io::save_checkpoint(run_.out_dir / checkpoint_name, s_);
+        io::write_text_file(run_.out_dir / state_name, st_.save(s_.step_count));
+    }
+
+    void restore() {
+        const auto& dir = run_.out_dir;
+        io::load_checkpoint(dir / checkpoint_name, s_);
+        const std::int64_t step = st_.load(read_file(dir / state_name));
+        if (step != s_.step_count)
+            throw InputError((dir / state_name).string() + " belongs to step " +
+                             std::to_string(step) + " but " + checkpoint_name + " to step " +
+                             std::to_string(s_.step_count) + "; remove both to restart the test");
+        if (membrane()) {
+            membrane_.load_state(st_.membrane);
+            membrane_.reattach(s_, SpecimenBoundary::bottom, SpecimenBoundary::top);
+        }
+        if (water_)
+            water_->load_state(st_.water, s_);
+        bind();
+        boundary_.update_areas(s_);
+        start_shear();
+    }
+
+    void snapshot(double strain) {
+        series_->write(s_, strain);
+        if (!membrane())
+            return;
+        io::VtkMesh mesh;
+        std::vector<double> kind;
+        for (const auto& poly : membrane_.facet_polygons()) {
+            const auto first = static_cast<std::int64_t>(mesh.points.size());
+            for (const Vec3& x : poly)
+                mesh.points.push_back(x);
+            if (poly.size() == 3)
+                mesh.add_cell(io::vtk_triangle, {first, first + 1, first + 2});
+            else
+                mesh.add_cell(io::vtk_quad, {first, first + 1, first + 2, first + 3});
+            kind.push_back(poly.size() == 3 ? 0.0 : 1.0);
+        }
+        mesh.cell_data.push_back(io::scalar_array("strip", kind));
+        char name[64];
+        std::snprintf(name, sizeof name, "vtk/membrane_%06zu.vtu", membrane_series_->size());
+        io::write_vtu(run_.out_dir / name, mesh);
+        membrane_series_->add(strain, name);
+    }
+
+    void write_csv() const {
+        std::string text = triaxial_csv_header();
+        for (const auto& r : st_.rows)
+            text += triaxial_csv_row(r);
+        io::write_text_file(run_.out_dir / "triaxial.csv", text);
+    }
+
+    void shear() {
+        const double target = p_.axial_strain_target;
+        Progress progress("shear", run_.quiet);
+        const double eps = 1e-12;
+        if (st_.rows.empty()) {
+            st_.rows.push_back(measure());
+            st_.next_output = p_.output_strain_interval;
+            write_csv();
+            snapshot(0.0);
+            st_.next_snapshot = p_.snapshot_strain_interval > 0 ? p_.snapshot_strain_interval : 2.0;
+        }
+        bool finished = axial_strain() >= target - eps;
+        while (!finished) {
+            // The last chunk is shortened so that the test ends at the target strain.
+            const double per_step = st_.strain_rate * s_.dt / std::max(1.0 - axial_strain(), 1e-9);
+            std::int64_t n = p_.chunk;
+            if (per_step > 0.0) {
+                const double left = (target - axial_strain()) / per_step;
+                if (left < static_cast<double>(n))
+                    n = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(left)));
+            }
+            s_.run(n);
+            boundary_.after_chunk(s_);
+            const double ea = axial_strain();
+            if (water_)
+                water_->after_chunk(s_, ea);
+            finished = ea >= target - eps;
+            if (ea >= st_.next_output - eps || finished) {
+                st_.rows.push_back(measure());
+                while (st_.next_output <= ea + eps)
+                    st_.next_output += p_.output_strain_interval;
+                write_csv();
+                const auto& r = st_.rows.back();
+                progress.update(ea / target, "ea=" + std::to_string(ea) +
+                                                 " q=" + std::to_string(r.deviator_stress / 1e3) +
+                                                 " kPa ev=" + std::to_string(r.volumetric_strain) +
+                                                 " step " + std::to_string(s_.step_count));
+            }
+            if (ea >= st_.next_snapshot - eps || finished) {
+                snapshot(ea);
+                while (st_.next_snapshot <= ea + eps)
+                    st_.next_snapshot +=
+                        p_.snapshot_strain_interval > 0 ? p_.snapshot_strain_interval : 2.0;
+            }
+            if (ea >= st_.next_checkpoint - eps || finished) {
+                while (st_.next_checkpoint <= ea + eps)
+                    st_.next_checkpoint += p_.checkpoint_strain_interval;
+                checkpoint();
+            }
+            check_step_budget(s_, p_.max_steps, "shear",
+                              "axial strain " + std::to_string(ea) + " of " +
+                                  std::to_string(target));
+        }
+        progress.finish("axial strain " + std::to_string(axial_strain()));
+    }
+
+    io::JsonObject summary(double seconds) const {
+        const TriaxialFigures f = triaxial_figures(st_.rows, p_.critical_window);
+        const auto& c = st_.consolidation;
+        io::JsonObject peak, crit, cons, mem;
+        peak.add("deviator_stress_Pa", f.peak.deviator_stress)
+            .add("axial_strain", f.peak.axial_strain)
+            .add("friction_angle_deg", f.peak_friction_deg)
+            .add("contact_radial_stress_Pa", f.peak.contact_radial_stress)
+            .add("volumetric_strain", f.peak.volumetric_strain)
+            .add("void_ratio", f.peak.void_ratio);
+        crit.add("deviator_stress_Pa", f.critical.deviator_stress)
+            .add("friction_angle_deg", f.critical_friction_deg)
+            .add("void_ratio", f.critical.void_ratio)
+            .add("contact_radial_stress_Pa", f.critical.contact_radial_stress)
+            .add("mean_stress_Pa", f.critical.mean_stress)
+            .add("window_axial_strain", p_.critical_window);
+        const double s = water_ ? water_->suction() : 0.0;
+        cons.add("void_ratio", c.void_ratio)
+            .add("contact_radial_stress_Pa", c.contact_radial_stress)
+            .add("contact_axial_stress_Pa", c.contact_axial_stress)
+            .add("capillary_radial_stress_Pa", c.capillary_radial_stress)
+            .add("axial_stress_Pa", c.axial_stress)
+            .add("radial_stress_Pa", c.radial_stress)
+            .add("steps", st_.consolidation_steps)
+            .add("equilibrium_reached", st_.equilibrium_reached > 0.5)
+            .add("unbalanced_force_ratio", st_.consolidation_ufr)
+            .add("wall_seconds", st_.consolidation_seconds)
+            .add("height_m", st_.h0)
+            .add("volume_m3", st_.v0);
+        io::JsonObject j;
+        j.add("lateral_boundary", p_.lateral_boundary);
+        if (run_.has_suction) {
+            j.add("suction_Pa", run_.suction);
+            cons.add("degree_of_saturation", c.degree_of_saturation);
+            if (s > 0.0)
+                cons.add("chi", (c.contact_radial_stress - c.radial_stress) / s);
+            else
+                cons.add_null("chi");
+        } else {
+            j.add_null("suction_Pa");
+            cons.add_null("degree_of_saturation");
+            cons.add_null("chi");
+        }
+        const std::int64_t shear_steps = s_.step_count - st_.shear_start_step;
+        j.add("confining_stress_Pa", p_.confining_stress)
+            .add("axial_strain_target", p_.axial_strain_target)
+            .add("peak", peak)
+            .add("critical", crit)
+            .add("max_dilatancy", f.max_dilatancy)
+            .add("final_volumetric_strain",
+                 st_.rows.empty() ? 0.0 : st_.rows.back().volumetric_strain)
+            .add("escaped_particles", membrane() ? membrane_.escaped_particles() : std::size_t{0})
+            .add("steps", s_.step_count - st_.shear_start_step + st_.consolidation_steps)
+            .add("shear_steps", shear_steps)
+            .add("inertial_number",
+                 st_.strain_rate * st_.d50 *
+                     std::sqrt(st_.density * s_.integrator.density_scale / p_.confining_stress))
+            .add("strain_rate_per_s", st_.strain_rate)
+            .add("d50_m", st_.d50)
+            .add("timestep_s", s_.dt)
+            .add("consolidation", cons)
+            .add("wall_seconds", seconds)
+            .add("threads", run_.threads)
+            .add("particles", s_.particles.size());
+        if (membrane()) {
+            const auto g = membrane_.geometry();
+            mem.add("rebuilds", membrane_.rebuilds())
+                .add("vertices", membrane_.vertex_count())
+                .add("facets", membrane_.facet_count())
+                .add("open_edges", membrane_.open_edges())
+                .add("max_open_edges", membrane_.max_open_edges())
+                .add("area_m2", g.area)
+                .add("offset_m", g.offset)
+                .add("rebuild_interval", p_.membrane.rebuild_interval)
+                .add("rebuild_displacement", p_.membrane.rebuild_displacement);
+            j.add("membrane", mem);
+        }
+        if (water_) {
+            io::JsonObject w;
+            water_->report(w);
+            j.add("water", w);
+        }
+        io::write_text_file(run_.out_dir / "summary.json", j.pretty() + "\n");
+        return j;
+    }
+
+    const TriaxialParams& p_;
+    const TriaxialRun& run_;
+    WaterCoupling* water_;
+    dem::System s_;
+    coupling::Membrane membrane_;
+    SpecimenBoundary boundary_;
+    ShearState st_;
+    std::unique_ptr<io::DemSnapshotSeries> series_;
+    std::unique_ptr<io::PvdSeries> membrane_series_;
+};
+
+} // namespace
+
+void check_triaxial(const TriaxialParams& p, const TriaxialRun& run) {
+    const auto ckpt = run.specimen_dir / "specimen.checkpoint";
+    if (!std::filesystem::exists(ckpt))
+        throw InputError("--specimen " + run.specimen_dir.string() +
+                         ": no specimen.checkpoint (expected a 'dempnm prepare' run folder)");
+    dem::System s;
+    io::load_checkpoint(ckpt, s);
+    const SpecimenBoundary b = SpecimenBoundary::rigid(s);
+    if (b.lateral() != LateralBoundary::mould)
+        throw InputError("--specimen " + run.specimen_dir.string() +
+                         ": a box specimen; the triaxial test needs a cylindrical one "
+                         "(specimen.mould = \"cylinder\")");
+    double d_max = 0.0;
+    for (double r : s.particles.radius)
+        d_max = std::max(d_max, 2.0 * r);
+    // The sheared specimen must stay at least 5 largest diameters high.
+    const double h = b.height(s);
+    const double limit = 1.0 - 5.0 * d_max / h;
+    if (p.axial_strain_target > limit)
+        throw InputError("triaxial.axial_strain_target = " + std::to_string(p.axial_strain_target) +
+                         " is beyond what the specimen allows: its height " + std::to_string(h) +
+                         " m must stay above 5 largest diameters (" + std::to_string(5 * d_max) +
+                         " m), so the target must be <= " + std::to_string(limit));
+}
+
+io::JsonObject run_triaxial(const TriaxialParams& p, const TriaxialRun& run, WaterCoupling* water) {
+    check_triaxial(p, run);
+    Triaxial t(p, run, water);
+    return t.execute();
+}
+
+} // namespace dempnm::lab

@@ -1,0 +1,109 @@
+#pragma once
+// Drained triaxial compression (issue 10, model-brief §5): from a prepared specimen, isotropic
+// unloading to the confining stress σ3 with the top platen servo-controlled and the lateral
+// boundary (membrane, or the rigid mould servo-controlled) at σ3, equilibrium, then shear with
+// the bottom platen fixed and the top platen moving at a constant speed ε̇ H0 until the axial
+// strain target, σ3 held by the lateral boundary. The strain rate comes from the inertial number
+// I = ε̇ d50 sqrt(ρ_inertial / σ3) unless given. Measures (compression positive): ε_a = (H0 − H)/H0,
+// ε_v = (V0 − V)/V0 from the boundary's volume, σ1 = mean platen force / (V/H), q = σ1 − σ3,
+// p = (σ1 + 2σ3)/3, the Love–Weber contact stress (pairs, walls and the membrane forces at the
+// particle surfaces) and its capillary part, coordination numbers and the fabric anisotropy
+// a = (15/2) sqrt(3/2 φ':φ') sign(φ'_zz) of the contact normals' tensor φ = <n ⊗ n> (Ouadfel &
+// Rothenburg 2001; second-order Fourier fit of the normals' distribution).
+// Peak (largest q), critical state (means over the last `critical_window` of strain), the largest
+// dilatancy −dε_v/dε_a (least-squares slope over a sliding window of 1 % strain).
+// Friction angles from the boundary (net) stresses: sin φ′ = (σ1 − σ3)/(σ1 + σ3).
+#include "dempnm/core/parameters.hpp"
+#include "dempnm/coupling/membrane.hpp"
+#include "dempnm/dem/system.hpp"
+#include "dempnm/io/json.hpp"
+
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace dempnm::lab {
+
+/// Water in the specimen at constant suction (issue 9 implements it in lab/wetting.*). The
+/// triaxial driver calls it; a dry test passes nullptr.
+class WaterCoupling {
+  public:
+    virtual ~WaterCoupling() = default;
+    /// Drain the network of the current packing to the suction and install the capillary forces
+    /// in `s` (called once after isotropic unloading, before the wetting relaxation).
+    virtual void attach(dem::System& s) = 0;
+    /// Called after every chunk of steps; re-extracts the network when the update policy says so.
+    virtual void after_chunk(dem::System& s, double axial_strain) = 0;
+    /// Capillary part of the Love–Weber stress, tension positive, over `volume` [Pa].
+    virtual Mat3 capillary_stress(const dem::System& s, double volume) const = 0;
+    virtual double suction() const = 0;
+    virtual double degree_of_saturation() const = 0;
+    /// Extra summary fields (network updates, their cost, mean beta...).
+    virtual void report(io::JsonObject& into) const = 0;
+    /// State for checkpoints (opaque bytes) and its restore.
+    virtual std::string save_state() const = 0;
+    virtual void load_state(const std::string& bytes, dem::System& s) = 0;
+};
+
+struct TriaxialParams {
+    double confining_stress = 10e3; ///< σ3 [Pa]
+    double axial_strain_target = 0.20;
+    double inertial_number = 1e-3;
+    double strain_rate = 0.0;                  ///< [1/s]; 0 = from the inertial number
+    std::string lateral_boundary = "membrane"; ///< "membrane" | "cylinder"
+    double critical_window = 0.05;             ///< of strain
+    double output_strain_interval = 0.002;
+    double checkpoint_strain_interval = 0.01;
+    double snapshot_strain_interval = 0.02;        ///< ParaView snapshots (0 = start and end only)
+    double stress_tolerance = 0.02;                ///< consolidation: |σ − σ3| ≤ this × σ3
+    double unbalanced_force_ratio = 5e-3;          ///< consolidation equilibrium
+    double max_servo_strain_rate = 200.0;          ///< [1/s]
+    std::int64_t consolidation_max_steps = 300000; ///< then shear anyway (reported)
+    std::int64_t chunk = 200;                      ///< steps between measurements
+    std::int64_t max_steps = 100000000;            ///< whole test (consolidation + shear)
+    coupling::MembraneParams membrane;
+};
+
+std::vector<ParamSpec> triaxial_schema();
+TriaxialParams triaxial_params(const ParamSet& p);
+
+/// One row of triaxial.csv (the contract's columns).
+struct TriaxialRow {
+    std::int64_t step = 0;
+    double axial_strain = 0, volumetric_strain = 0, void_ratio = 0, deviator_stress = 0,
+           mean_stress = 0, axial_stress = 0, radial_stress = 0, contact_axial_stress = 0,
+           contact_radial_stress = 0, capillary_axial_stress = 0, capillary_radial_stress = 0,
+           degree_of_saturation = 0, coordination = 0, mechanical_coordination = 0,
+           fabric_anisotropy = 0, inertial_number = 0;
+};
+std::string triaxial_csv_header();
+std::string triaxial_csv_row(const TriaxialRow& r);
+
+/// Peak, critical state and dilatancy of a curve (rows in strain order).
+struct TriaxialFigures {
+    TriaxialRow peak, critical; ///< critical: means over the window
+    double peak_friction_deg = 0, critical_friction_deg = 0, max_dilatancy = 0;
+};
+TriaxialFigures triaxial_figures(const std::vector<TriaxialRow>& rows, double critical_window);
+
+/// What the command line gives besides the case file.
+struct TriaxialRun {
+    std::filesystem::path specimen_dir, out_dir;
+    int threads = 1;
+    bool quiet = false;
+    bool has_suction = false;
+    double suction = 0.0;
+    std::string case_toml; ///< the resolved case, written to run.toml
+};
+
+/// Everything is validated (specimen checkpoint, parameters, the strain target against the
+/// specimen's height) before `out_dir` is created; an existing triaxial.checkpoint in `out_dir`
+/// is resumed. Writes triaxial.csv, summary.json, triaxial.checkpoint + triaxial.state, the
+/// ParaView series; returns the summary. `water` may be nullptr (dry).
+io::JsonObject run_triaxial(const TriaxialParams& p, const TriaxialRun& run, WaterCoupling* water);
+
+/// Check the inputs only (what --check does): throws InputError on the first problem.
+void check_triaxial(const TriaxialParams& p, const TriaxialRun& run);
+
+} // namespace dempnm::lab
