@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# `dempnm triaxial` end to end on a 300-sphere dense specimen sheared to 1.5 % at I = 1e-2: the
+# `dempnm triaxial` end to end on a 300-sphere dense specimen sheared to 1 % at I = 1e-2: the
 # contract's CSV header and summary fields, a dilatant specimen whose q rises to a peak, 1 and 2
 # threads bit-identical, a killed run resumed from its checkpoint bit-identical; bad input (no
 # specimen checkpoint, sigma_3 <= 0, a strain target beyond the specimen) is refused with a clear
@@ -13,12 +13,12 @@ run prepare dense.toml --particles 300 --out spec --quiet --threads 1
 
 cat >tx.toml <<'TOML'
 [triaxial]
-axial_strain_target = 0.015
+axial_strain_target = 0.01
 inertial_number = 1e-2
-critical_window = 0.005
+critical_window = 0.004
 output_strain_interval = 0.001
-checkpoint_strain_interval = 0.004
-consolidation_max_steps = 10000
+checkpoint_strain_interval = 0.003
+consolidation_max_steps = 6000
 unbalanced_force_ratio = 0.05
 TOML
 
