@@ -33,6 +33,7 @@ void Membrane::attach(dem::System& s, std::size_t bottom, std::size_t top) {
     dem::CylinderWall c;
     c.name = "failsafe";
     c.control = dem::WallControl::velocity;
+    c.radius = 0.0; // placed at the first rebuild
     s.cylinders.push_back(c);
     s.list_valid = false;
     rebuild();
