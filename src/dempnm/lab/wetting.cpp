@@ -40,7 +40,7 @@ WettingParams wetting_params(const ParamSet& p) {
     return w;
 }
 
-pnm::Specimen mould_outline(const System& s) {
+pnm::Specimen mould_outline(const System& s, bool enclose_particles) {
     if (s.planes.size() < 2 || s.cylinders.empty())
         throw InputError("the specimen has no cylindrical mould and platens (planes[0] bottom, "
                          "planes[1] top, cylinders[0]); prepare it with 'dempnm prepare' and "
@@ -52,6 +52,12 @@ pnm::Specimen mould_outline(const System& s) {
     sp.radius = s.cylinders[0].radius;
     sp.axial_min = s.planes[0].point.z();
     sp.axial_max = s.planes[1].point.z();
+    if (enclose_particles) {
+        double r = 0.0;
+        for (std::size_t k = 0; k < s.particles.size(); ++k)
+            r = std::max(r, sp.radial_distance(s.particles.position[k]) + s.particles.radius[k]);
+        sp.radius = r;
+    }
     return sp;
 }
 

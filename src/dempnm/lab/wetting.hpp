@@ -29,8 +29,10 @@ struct WettingParams {
 std::vector<ParamSpec> wetting_schema();
 WettingParams wetting_params(const ParamSet& p);
 
-/// The specimen's outline for its pore network (rigid mould and platens of a prepared specimen).
-pnm::Specimen mould_outline(const dem::System& s);
+/// The specimen's outline for its pore network: the cylinder of the mould (cylinders[0]) between
+/// the platens; with `enclose_particles` (a flexible membrane, cylinders[0] being its distant
+/// fail-safe) the coaxial cylinder that just encloses every particle.
+pnm::Specimen mould_outline(const dem::System& s, bool enclose_particles = false);
 
 /// What the water does to a specimen now (compression positive, net of the air pressure 0).
 struct WaterMeasures {

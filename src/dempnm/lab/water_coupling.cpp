@@ -1,0 +1,25 @@
+#include "dempnm/lab/water_coupling.hpp"
+
+#include "dempnm/dem/measure.hpp"
+#include "dempnm/io/json.hpp"
+
+namespace dempnm::lab {
+
+Mat3 CapillaryWater::capillary_stress(const dem::System& s, double volume) const {
+    return dem::capillary_stress(s, volume);
+}
+
+void CapillaryWater::report(io::JsonObject& into) const {
+    const auto& f = water_.figures();
+    io::JsonObject net;
+    net.add("builds", f.network_builds)
+        .add("seconds_total", f.network_seconds)
+        .add("seconds_last_build", f.last_build_seconds)
+        .add("pores", f.pores)
+        .add("throats", f.throats)
+        .add("air_pores", f.air_pores)
+        .add("trapped_water_pores", f.trapped_water_pores);
+    into.add("mean_beta", f.mean_beta).add("network", net);
+}
+
+} // namespace dempnm::lab

@@ -1,0 +1,34 @@
+#pragma once
+// The triaxial test's water (issue 9 for issue 10): the capillary coupling of a specimen at
+// constant suction behind the triaxial driver's WaterCoupling interface.
+#include "dempnm/coupling/capillary.hpp"
+#include "dempnm/lab/triaxial.hpp"
+
+#include <functional>
+
+namespace dempnm::lab {
+
+class CapillaryWater : public WaterCoupling {
+  public:
+    /// `outline` gives the specimen's outline for its pore network at any time.
+    CapillaryWater(coupling::CouplingOptions options,
+                   std::function<pnm::Specimen(const dem::System&)> outline)
+        : water_(std::move(options)), outline_(std::move(outline)) {}
+    void attach(dem::System& s) override { water_.update(s, outline_(s), 0.0); }
+    void after_chunk(dem::System& s, double axial_strain) override {
+        water_.maybe_update(s, outline_(s), axial_strain);
+    }
+    Mat3 capillary_stress(const dem::System& s, double volume) const override;
+    double suction() const override { return water_.options().suction; }
+    double degree_of_saturation() const override { return water_.figures().degree_of_saturation; }
+    void report(io::JsonObject& into) const override;
+    std::string save_state() const override { return water_.save_state(); }
+    void load_state(const std::string& bytes, dem::System&) override { water_.load_state(bytes); }
+    const coupling::CapillaryCoupling& coupling() const { return water_; }
+
+  private:
+    coupling::CapillaryCoupling water_;
+    std::function<pnm::Specimen(const dem::System&)> outline_;
+};
+
+} // namespace dempnm::lab
