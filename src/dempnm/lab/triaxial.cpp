@@ -302,6 +302,7 @@ class Triaxial {
         const bool resume = std::filesystem::exists(dir / checkpoint_name) &&
                             std::filesystem::exists(dir / state_name);
         io::ensure_directory(dir);
+        s_.profile_phases = true; // the phase split (membrane = hooks) goes to summary.json
         if (!run_.case_toml.empty())
             io::write_text_file(dir / "run.toml", run_.case_toml);
         series_ = std::make_unique<io::DemSnapshotSeries>(dir);
@@ -608,6 +609,13 @@ class Triaxial {
             .add("wall_seconds", seconds)
             .add("threads", run_.threads)
             .add("particles", s_.particles.size());
+        io::JsonObject phases;
+        const auto& ph = s_.phase_seconds;
+        phases.add("neighbours", ph.neighbours)
+            .add("contacts", ph.contacts)
+            .add("hooks", ph.hooks)
+            .add("integrate", ph.integrate);
+        j.add("phase_seconds_this_process", phases);
         if (membrane()) {
             const auto g = membrane_.geometry();
             mem.add("rebuilds", membrane_.rebuilds())
