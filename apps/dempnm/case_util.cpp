@@ -1,16 +1,38 @@
 #include "case_util.hpp"
 
 #include "commands.hpp"
+#include "dempnm/core/error.hpp"
 #include "dempnm/core/parallel.hpp"
 #include "dempnm/io/atomic_file.hpp"
 #include "dempnm/io/config.hpp"
 
 namespace dempnm::app {
 
-ParamSet load_case(const std::string& command, const std::string& case_path) {
+ParamSet load_case(const std::string& command, const std::string& case_path,
+                   const std::vector<std::string>& sets) {
     ParamSet p(case_schema(command));
     if (!case_path.empty()) io::read_case_file(case_path, p);
+    apply_sets(p, sets);
     return p;
+}
+
+void add_set_option(CLI::App* cmd, std::vector<std::string>& sets) {
+    cmd->add_option("--set", sets,
+                    "override a case-file parameter, KEY=VALUE (repeatable; e.g. --set "
+                    "contact.friction=0.3, --set path.suctions=1e3,2e3)")
+        ->type_name("KEY=VALUE")
+        ->expected(1)
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+}
+
+void apply_sets(ParamSet& params, const std::vector<std::string>& sets) {
+    for (const auto& item : sets) {
+        const auto eq = item.find('=');
+        if (eq == std::string::npos || eq == 0)
+            throw InputError("--set '" + item + "': expected KEY=VALUE, e.g. contact.friction=0.3");
+        const std::string key = item.substr(0, eq);
+        params.set_from_text(key, item.substr(eq + 1), "--set " + item);
+    }
 }
 
 void start_run_folder(const std::filesystem::path& dir, const ParamSet& params,

@@ -2,13 +2,24 @@
 // Shared plumbing of the subcommands: case files, the run folder, thread count, summaries.
 #include "dempnm/core/parameters.hpp"
 
+#include <CLI/CLI.hpp>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace dempnm::app {
 
-/// The command's schema with defaults, overridden by `case_path` when it is not empty.
-ParamSet load_case(const std::string& command, const std::string& case_path);
+/// The command's schema with defaults, overridden by `case_path` when it is not empty, then by
+/// the `--set key=value` overrides in order.
+ParamSet load_case(const std::string& command, const std::string& case_path,
+                   const std::vector<std::string>& sets = {});
+
+/// Add the repeatable `--set key=value` option (any key of the command's case file) to `cmd`.
+void add_set_option(CLI::App* cmd, std::vector<std::string>& sets);
+
+/// Apply `key=value` overrides to `params`, each typed by the schema; an error names the option,
+/// the key, the value and what was expected.
+void apply_sets(ParamSet& params, const std::vector<std::string>& sets);
 
 /// Create the run folder and write run.toml: the fully resolved case, the version and the thread
 /// count, so that a run can be repeated exactly.

@@ -19,6 +19,7 @@ namespace {
 
 struct PrepareOptions {
     std::string case_path;
+    std::vector<std::string> sets;
     std::int64_t particles = 0;
     bool particles_given = false; ///< the schema checks the range of --particles
     std::int64_t seed = -1;
@@ -143,7 +144,7 @@ PreparedSpecimen prepare_in_folder(const ParamSet& params, const std::filesystem
 namespace {
 
 void run_prepare(const PrepareOptions& o) {
-    ParamSet params = load_case("prepare", o.case_path);
+    ParamSet params = load_case("prepare", o.case_path, o.sets);
     if (o.particles_given)
         params.set_integer("specimen.particles", o.particles, "--particles");
     if (o.seed >= 0) params.set_integer("specimen.seed", o.seed, "--seed");
@@ -183,6 +184,7 @@ void register_prepare(CLI::App& app) {
                    "stress and void ratio");
     cmd->add_option("case", o->case_path, "TOML case file (see 'dempnm print-defaults prepare')")
         ->check(CLI::ExistingFile);
+    add_set_option(cmd, o->sets);
     cmd->add_option("--particles", o->particles, "number of spheres (overrides the case)");
     cmd->add_option("--seed", o->seed, "random seed (overrides the case)")
         ->check(CLI::NonNegativeNumber);

@@ -5,13 +5,13 @@
 //   DIR/plots/     preparation.png, swrc.png
 #include "case_util.hpp"
 #include "commands.hpp"
+#include "process.hpp"
 #include "dempnm/core/error.hpp"
 #include "dempnm/io/atomic_file.hpp"
 #include "dempnm/io/dem_output.hpp"
 #include "dempnm/lab/swrc.hpp"
 
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 
 namespace dempnm::app {
@@ -30,25 +30,13 @@ void copy_user_settings(const ParamSet& from, const std::string& prefix, ParamSe
         const std::string key = prefix + spec.key;
         if ((!prefix.empty() && run_sets(spec.key)) || !from.is_set(key))
             continue;
-        switch (spec.kind) {
-        case ParamKind::text:
-            to.set_text(spec.key, from.text(key), "run.toml");
-            break;
-        case ParamKind::boolean:
-            to.set_flag(spec.key, from.flag(key), "run.toml");
-            break;
-        case ParamKind::integer:
-            to.set_integer(spec.key, from.integer(key), "run.toml");
-            break;
-        case ParamKind::number:
-            to.set_number(spec.key, from.number(key), "run.toml");
-            break;
-        }
+        to.copy_from(from, key, spec.key, "run.toml");
     }
 }
 
 struct RunOptions {
     std::string case_path;
+    std::vector<std::string> sets;
     std::int64_t particles = 0;
     bool particles_given = false; ///< the schema checks the range of --particles
     int threads = 0;
@@ -57,26 +45,8 @@ struct RunOptions {
     bool check = false;
 };
 
-/// Run a plotting script with Debian's python3 (which has matplotlib); a missing interpreter or
-/// library is reported, not fatal: the CSV files are the results.
-void plot(const std::string& script, const std::string& args, bool quiet) {
-    const std::filesystem::path py = "/usr/bin/python3";
-    const std::filesystem::path tool =
-        std::filesystem::path(DEMPNM_SOURCE_DIR) / "tools/plot" / script;
-    if (!std::filesystem::exists(py) || !std::filesystem::exists(tool)) {
-        if (!quiet)
-            std::fprintf(stderr, "run: plot %s skipped (no %s)\n", script.c_str(),
-                         std::filesystem::exists(py) ? tool.c_str() : py.c_str());
-        return;
-    }
-    const std::string cmd = py.string() + " " + tool.string() + " " + args;
-    if (std::system(cmd.c_str()) != 0 && !quiet)
-        std::fprintf(stderr, "run: plot %s failed (is python3-matplotlib installed?)\n",
-                     script.c_str());
-}
-
 void run_main(const RunOptions& o) {
-    ParamSet params = load_case("run", o.case_path);
+    ParamSet params = load_case("run", o.case_path, o.sets);
     if (o.particles_given)
         params.set_integer("specimen.particles", o.particles, "--particles");
 
@@ -112,21 +82,7 @@ void run_main(const RunOptions& o) {
 
     // 2. Its pore network and SWRC, with the platens and the lateral surface as boundaries.
     const dem::System& s = specimen.system;
-    char cyl[160];
-    if (!s.cylinders.empty()) {
-        std::snprintf(cyl, sizeof cyl, "%.17g,%.17g,%.17g,%.17g,%.17g", s.cylinders[0].cx,
-                      s.cylinders[0].cy, s.cylinders[0].radius, s.planes[0].point.z(),
-                      s.planes[1].point.z());
-        sw.set_text("specimen.cylinder", cyl, "run");
-    } else {
-        std::snprintf(cyl, sizeof cyl, "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g", s.planes[2].point.x(),
-                      s.planes[4].point.y(), s.planes[0].point.z(), s.planes[3].point.x(),
-                      s.planes[5].point.y(), s.planes[1].point.z());
-        sw.set_text("specimen.box", cyl, "run");
-    }
-    sw.set_text("specimen.axis", "z", "run");
-    const std::filesystem::path packing_file = dir / "specimen" / "packing.csv";
-    sw.set_text("packing.file", packing_file.string(), "run");
+    set_swrc_specimen(sw, s, dir / "specimen" / "packing.csv");
     const lab::SwrcSettings settings = lab::swrc_settings(sw);
     const io::Packing packing = io::packing_of(s);
     io::ensure_directory(dir / "swrc");
@@ -139,17 +95,32 @@ void run_main(const RunOptions& o) {
 
     // 3. Plots.
     io::ensure_directory(dir / "plots");
-    plot("plot_preparation.py",
-         (dir / "specimen/curves/preparation.csv").string() + " " +
-             (dir / "plots/preparation.png").string(),
-         o.quiet);
-    plot("plot_swrc.py",
-         (dir / "swrc/swrc.csv").string() + " -o " + (dir / "plots/swrc.png").string(), o.quiet);
+    run_plot("run", "plot_preparation.py",
+             {(dir / "specimen/curves/preparation.csv").string(),
+              (dir / "plots/preparation.png").string()},
+             o.quiet);
+    run_plot("run", "plot_swrc.py",
+             {(dir / "swrc/swrc.csv").string(), "-o", (dir / "plots/swrc.png").string()}, o.quiet);
     if (!o.quiet)
         std::fprintf(stderr, "run: results in %s\n", dir.c_str());
 }
 
 } // namespace
+
+void set_swrc_specimen(ParamSet& sw, const dem::System& s, const std::filesystem::path& packing) {
+    if (!s.cylinders.empty())
+        sw.set_numbers("specimen.cylinder",
+                       {s.cylinders[0].cx, s.cylinders[0].cy, s.cylinders[0].radius,
+                        s.planes[0].point.z(), s.planes[1].point.z()},
+                       "specimen");
+    else
+        sw.set_numbers("specimen.box",
+                       {s.planes[2].point.x(), s.planes[4].point.y(), s.planes[0].point.z(),
+                        s.planes[3].point.x(), s.planes[5].point.y(), s.planes[1].point.z()},
+                       "specimen");
+    sw.set_text("specimen.axis", "z", "specimen");
+    sw.set_text("packing.file", packing.string(), "specimen");
+}
 
 std::vector<ParamSpec> run_schema() {
     std::vector<ParamSpec> out = case_schema("prepare");
@@ -172,6 +143,7 @@ void register_run(CLI::App& app) {
         "The main job: prepare a specimen, extract its pore network, compute its SWRC, plot");
     cmd->add_option("case", o->case_path, "TOML case file (see 'dempnm print-defaults run')")
         ->check(CLI::ExistingFile);
+    add_set_option(cmd, o->sets);
     cmd->add_option("--particles", o->particles, "number of spheres (default 2000)");
     cmd->add_option("--threads", o->threads, "OpenMP threads (0 = all cores)")
         ->check(CLI::NonNegativeNumber);

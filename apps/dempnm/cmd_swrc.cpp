@@ -16,6 +16,7 @@ namespace {
 
 struct SwrcOptions {
     std::string case_path, case_option;
+    std::vector<std::string> sets;
     std::string packing, box, cylinder, axis, suctions, entry_pressure, air, water, out;
     bool events = false, imbibition = false, no_trapping = false, include_boundary = false;
     bool quiet = false, check = false;
@@ -39,6 +40,7 @@ void run_swrc_command(const SwrcOptions& o) {
                 (std::filesystem::path(case_path).parent_path() / p).lexically_normal().string(),
                 case_path);
     }
+    apply_sets(params, o.sets); // after the case file's relative packing path is resolved
     if (!o.packing.empty())
         params.set_text("packing.file",
                         std::filesystem::absolute(o.packing).lexically_normal().string(),
@@ -134,6 +136,7 @@ void register_swrc(CLI::App& app) {
         "swrc", "Soil-water retention curve of a packing's pore network (drainage/imbibition)");
     cmd->add_option("case", o->case_path, "Case file (TOML); see 'dempnm print-defaults swrc'");
     cmd->add_option("--case", o->case_option, "Case file (TOML), same as the positional argument");
+    add_set_option(cmd, o->sets);
     cmd->add_option("--packing", o->packing, "Packing CSV (x,y,z,r in m)");
     cmd->add_option("--box", o->box, "Box walls xmin,ymin,zmin,xmax,ymax,zmax [m]");
     cmd->add_option("--cylinder", o->cylinder,

@@ -17,6 +17,7 @@ void register_bench_dem(CLI::App& bench);
 void register_bench_pnm(CLI::App& bench);
 void register_prepare(CLI::App& app);
 void register_swrc(CLI::App& app);
+void register_study(CLI::App& app);
 
 /// A specimen prepared into a run folder (packing.csv, specimen.checkpoint, summary.json,
 /// curves/preparation.csv, ParaView series).
@@ -36,5 +37,11 @@ std::vector<ParamSpec> case_schema(const std::string& command);
 std::vector<std::string> case_commands();
 /// The schema of `dempnm run`: the prepare schema and the swrc schema under [swrc.*].
 std::vector<ParamSpec> run_schema();
+/// The schema of `dempnm study`: prepare, the swrc schema under [swrc.*], triaxial, [study].
+std::vector<ParamSpec> study_schema();
+
+/// Give the SWRC parameters `sw` (swrc schema) the specimen of `s` (its platens and lateral
+/// boundary, axis z) and its packing file.
+void set_swrc_specimen(ParamSet& sw, const dem::System& s, const std::filesystem::path& packing);
 
 } // namespace dempnm::app

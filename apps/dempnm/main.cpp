@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
     dempnm::app::register_bench(app);
     dempnm::app::register_prepare(app);
     dempnm::app::register_swrc(app);
+    dempnm::app::register_study(app);
 
     try {
         app.parse(argc, argv);

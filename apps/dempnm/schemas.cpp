@@ -7,12 +7,13 @@
 
 namespace dempnm::app {
 
-std::vector<std::string> case_commands() { return {"run", "prepare", "swrc"}; }
+std::vector<std::string> case_commands() { return {"run", "prepare", "swrc", "study"}; }
 
 std::vector<ParamSpec> case_schema(const std::string& command) {
     if (command == "run") return run_schema();
     if (command == "prepare") return join_schemas({lab::specimen_schema(), dem::dem_schema()});
     if (command == "swrc") return lab::swrc_schema();
+    if (command == "study") return study_schema();
     std::string names;
     for (const auto& c : case_commands()) names += (names.empty() ? "" : ", ") + c;
     throw InputError("print-defaults: unknown command '" + command + "', expected one of " + names);

@@ -56,6 +56,27 @@ void walk(const toml::table& table, const std::string& prefix, const std::string
             else
                 throw InputError(where + ": '" + key + "' must be true or false");
             break;
+        case ParamKind::number_list:
+            if (const auto* arr = node.as_array()) {
+                std::vector<double> v;
+                for (const auto& item : *arr) {
+                    if (auto d = item.value_exact<double>())
+                        v.push_back(*d);
+                    else if (auto i = item.value_exact<int64_t>())
+                        v.push_back(static_cast<double>(*i));
+                    else
+                        throw InputError(at(name, item) + ": '" + key +
+                                         "': every entry must be a number, expected " +
+                                         ParamSet::allowed(*spec));
+                }
+                params.set_numbers(key, v, where);
+            } else if (auto s = node.value_exact<std::string>()) {
+                params.set_text(key, *s, where); // older files: "1e3,2e3"
+            } else {
+                throw InputError(where + ": '" + key + "' must be an array of numbers, expected " +
+                                 ParamSet::allowed(*spec));
+            }
+            break;
         case ParamKind::text:
             if (auto s = node.value_exact<std::string>())
                 params.set_text(key, *s, where);
@@ -89,6 +110,24 @@ void read_case_file(const std::filesystem::path& path, ParamSet& params) {
     std::stringstream ss;
     ss << in.rdbuf();
     read_case_text(ss.str(), path.string(), params);
+}
+
+std::vector<std::string> case_file_sections(const std::filesystem::path& path) {
+    std::ifstream in(path);
+    if (!in) throw InputError(path.string() + ": cannot open case file");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    toml::table table;
+    try {
+        table = toml::parse(ss.str(), path.string());
+    } catch (const toml::parse_error& e) {
+        throw InputError(path.string() + ":" + std::to_string(e.source().begin.line) + ": " +
+                         std::string(e.description()));
+    }
+    std::vector<std::string> out;
+    for (const auto& [k, node] : table)
+        if (node.is_table()) out.emplace_back(k.str());
+    return out;
 }
 
 } // namespace dempnm::io

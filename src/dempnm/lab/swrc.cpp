@@ -45,13 +45,13 @@ std::vector<ParamSpec> swrc_schema() {
     return {
         text_param("packing.file", "", {},
                    "packing CSV with columns x,y,z,r in m (relative to the case file)"),
-        text_param("specimen.box", "", {},
-                   "box walls 'xmin,ymin,zmin,xmax,ymax,zmax' in m; empty: the spheres' bounding "
-                   "box (with specimen.cylinder empty too)"),
-        text_param("specimen.cylinder", "", {},
-                   "cylinder 'cx,cy,radius,min,max' in m: centre in the two axes after "
-                   "specimen.axis (cyclic), radius, extent along the axis; platens are walls, the "
-                   "lateral surface is the packing's own"),
+        number_list_param("specimen.box", "m", {}, -1e9, 1e9, 0, 6,
+                          "box walls [xmin, ymin, zmin, xmax, ymax, zmax]; empty: the spheres' "
+                          "bounding box (with specimen.cylinder empty too)"),
+        number_list_param("specimen.cylinder", "m", {}, -1e9, 1e9, 0, 5,
+                          "cylinder [cx, cy, radius, min, max]: centre in the two axes after "
+                          "specimen.axis (cyclic), radius, extent along the axis; platens are "
+                          "walls, the lateral surface is the packing's own"),
         text_param("specimen.axis", "z", {"x", "y", "z"},
                    "vertical axis: the top platen is at its max, the bottom at its min"),
         number_param("specimen.lateral_alpha", "-", 2.0, 0.1, 1000.0,
@@ -79,34 +79,14 @@ std::vector<ParamSpec> swrc_schema() {
                    "count the pores touching a wall or the lateral surface in S_r"),
         text_param("path.mode", "events", {"events", "steps"},
                    "events: exact staircase of the primary drainage; steps: the suctions listed"),
-        text_param("path.suctions", "", {},
-                   "steps mode: suctions in Pa in the order applied, comma-separated (any path)"),
+        number_list_param("path.suctions", "Pa", {}, 0.0, 1e9, 0, 0,
+                          "steps mode: suctions in the order applied (any path)"),
         bool_param("path.imbibition", false,
                    "wet back after drying (events: event by event to s = 0; steps: through the "
                    "list reversed, then s = 0)"),
         integer_param("output.vtk_steps", 10, 0, 100000,
                       "ParaView files for at most this many suction steps (0: none)"),
     };
-}
-
-std::vector<double> parse_number_list(const std::string& text, const std::string& key) {
-    std::vector<double> out;
-    if (trim(text).empty())
-        return out;
-    for (const auto& tok : split(text, ", ")) {
-        if (tok.empty())
-            continue;
-        double v = 0.0;
-        const char* b = tok.data();
-        const char* e = tok.data() + tok.size();
-        if (*b == '+')
-            ++b;
-        const auto [ptr, ec] = std::from_chars(b, e, v);
-        if (ec != std::errc() || ptr != e || !std::isfinite(v))
-            throw InputError(key + ": '" + tok + "' in '" + text + "' is not a number");
-        out.push_back(v);
-    }
-    return out;
 }
 
 std::uint8_t parse_faces(const std::string& text, int axis, const std::string& key) {
@@ -141,11 +121,11 @@ SwrcSettings swrc_settings(const ParamSet& p) {
     s.packing_file = p.text("packing.file");
     const int axis = parse_axis(p.text("specimen.axis"));
     s.specimen.axis = axis;
-    const std::string box = p.text("specimen.box"), cyl = p.text("specimen.cylinder");
-    if (!trim(box).empty() && !trim(cyl).empty())
+    const std::string box = p.value_toml("specimen.box"), cyl = p.value_toml("specimen.cylinder");
+    if (!p.numbers("specimen.box").empty() && !p.numbers("specimen.cylinder").empty())
         throw InputError("specimen.box and specimen.cylinder are both set; give one of them");
-    if (!trim(box).empty()) {
-        const auto v = parse_number_list(box, "specimen.box");
+    if (!p.numbers("specimen.box").empty()) {
+        const auto& v = p.numbers("specimen.box");
         if (v.size() != 6)
             throw InputError("specimen.box: '" + box + "' has " + std::to_string(v.size()) +
                              " numbers, expected 6: xmin,ymin,zmin,xmax,ymax,zmax");
@@ -156,8 +136,8 @@ SwrcSettings swrc_settings(const ParamSet& p) {
             throw InputError("specimen.box: '" + box + "', expected min < max on every axis");
         s.specimen_given = true;
     }
-    if (!trim(cyl).empty()) {
-        const auto v = parse_number_list(cyl, "specimen.cylinder");
+    if (!p.numbers("specimen.cylinder").empty()) {
+        const auto& v = p.numbers("specimen.cylinder");
         if (v.size() != 5)
             throw InputError("specimen.cylinder: '" + cyl + "' has " + std::to_string(v.size()) +
                              " numbers, expected 5: cx,cy,radius,min,max");
@@ -198,7 +178,7 @@ SwrcSettings swrc_settings(const ParamSet& p) {
     s.drainage_pore_body_check = p.flag("invasion.drainage_pore_body_check");
     s.include_boundary_pores = p.flag("saturation.include_boundary_pores");
     s.events = p.text("path.mode") == "events";
-    s.suctions = parse_number_list(p.text("path.suctions"), "path.suctions");
+    s.suctions = p.numbers("path.suctions");
     for (double v : s.suctions)
         if (v < 0.0)
             throw InputError("path.suctions: " + std::to_string(v) + " Pa, expected suctions >= 0");
@@ -206,7 +186,7 @@ SwrcSettings swrc_settings(const ParamSet& p) {
         throw InputError("path.suctions is set but path.mode = \"events\"; set path.mode = "
                          "\"steps\" to apply the listed suctions");
     if (!s.events && s.suctions.empty())
-        throw InputError("path.mode = \"steps\" needs path.suctions (e.g. \"5e3,10e3,20e3\")");
+        throw InputError("path.mode = \"steps\" needs path.suctions (e.g. [5e3, 10e3, 20e3])");
     s.imbibition = p.flag("path.imbibition");
     s.vtk_steps = static_cast<int>(p.integer("output.vtk_steps"));
     return s;

@@ -51,9 +51,6 @@ SwrcSettings swrc_settings(const ParamSet& params);
 /// joined by '+' or ','; `key` names the parameter in errors.
 std::uint8_t parse_faces(const std::string& text, int axis, const std::string& key);
 
-/// Numbers separated by commas (or spaces); `key` names the parameter in errors.
-std::vector<double> parse_number_list(const std::string& text, const std::string& key);
-
 /// The invasion graph of a network with the settings' reservoirs and pore-body thresholds
 /// (P_imb = min(f γ cosθ / R_b, the smallest P_e of the pore's throats)); `counted` receives the
 /// pores that count in S_r.

@@ -69,6 +69,9 @@ void expect_same_values(const ParamSet& a, const ParamSet& b) {
         case ParamKind::text:
             EXPECT_EQ(a.text(s.key), b.text(s.key));
             break;
+        case ParamKind::number_list:
+            EXPECT_EQ(a.numbers(s.key), b.numbers(s.key));
+            break;
         }
     }
 }

@@ -1,0 +1,471 @@
+#include "dempnm/lab/study.hpp"
+
+#include "dempnm/core/error.hpp"
+#include "dempnm/io/atomic_file.hpp"
+#include "dempnm/io/json.hpp"
+#include "dempnm/io/json_read.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <sstream>
+
+namespace dempnm::lab {
+namespace {
+
+constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+constexpr double kPa = 1e3;
+
+std::string num(double v, const char* f = "%.9g") {
+    if (!std::isfinite(v)) return "";
+    char buf[48];
+    std::snprintf(buf, sizeof buf, f, v);
+    return buf;
+}
+
+/// For the report: a number or "–".
+std::string show(double v, const char* f) {
+    const std::string s = num(v, f);
+    return s.empty() ? "–" : s;
+}
+
+std::string html_escape(const std::string& s) {
+    std::string out;
+    for (char c : s) {
+        switch (c) {
+        case '<': out += "&lt;"; break;
+        case '>': out += "&gt;"; break;
+        case '&': out += "&amp;"; break;
+        case '"': out += "&quot;"; break;
+        default: out += c;
+        }
+    }
+    return out;
+}
+
+std::vector<std::string> split_csv(const std::string& line) {
+    std::vector<std::string> out;
+    std::string cur;
+    for (char c : line) {
+        if (c == ',') {
+            out.push_back(cur);
+            cur.clear();
+        } else if (c != '\r') {
+            cur += c;
+        }
+    }
+    out.push_back(cur);
+    return out;
+}
+
+/// Columns of a CSV file by header name; rows of numbers (empty or unparsable cells: NaN).
+std::map<std::string, std::vector<double>> read_csv_columns(const std::filesystem::path& file) {
+    std::ifstream in(file);
+    if (!in) throw InputError(file.string() + ": cannot open");
+    std::string line;
+    if (!std::getline(in, line)) throw InputError(file.string() + ": empty, expected a header");
+    const auto header = split_csv(line);
+    std::map<std::string, std::vector<double>> cols;
+    for (const auto& h : header) cols[h];
+    while (std::getline(in, line)) {
+        if (line.empty()) continue;
+        const auto cells = split_csv(line);
+        for (std::size_t i = 0; i < header.size(); ++i) {
+            double v = nan;
+            if (i < cells.size() && !cells[i].empty()) {
+                char* end = nullptr;
+                v = std::strtod(cells[i].c_str(), &end);
+                if (end == cells[i].c_str()) v = nan;
+            }
+            cols[header[i]].push_back(v);
+        }
+    }
+    return cols;
+}
+
+double need(const io::JsonValue& j, const std::string& key, const std::filesystem::path& file) {
+    const io::JsonValue* v = j.find(key);
+    if (!v) throw InputError(file.string() + ": no '" + key + "', expected a triaxial summary");
+    return v->type == io::JsonValue::Type::number ? v->number : nan;
+}
+
+} // namespace
+
+std::vector<ParamSpec> study_section_schema() {
+    return {
+        number_list_param("study.suctions", "Pa",
+                          {0, 10e3, 20e3, 30e3, 40e3, 50e3, 60e3, 80e3, 100e3}, 0.0, 1e8, 1, 0,
+                          "suctions of the triaxial tests (the paper's 0–100 kPa plus 10, 30 and "
+                          "50 kPa for the χ fit); each test starts from the same specimen"),
+        number_param("study.fit_min_suction", "Pa", 0.0, 0.0, 1e8,
+                     "smallest suction of the χ = (s_e/s)^Ω fit; 0 with fit_max_suction 0: the "
+                     "ascending part of the peak strength–suction curve, detected"),
+        number_param("study.fit_max_suction", "Pa", 0.0, 0.0, 1e8,
+                     "largest suction of the fit (0: detected, or no upper limit when "
+                     "fit_min_suction is set)"),
+        integer_param("study.jobs", 1, 1, 1024,
+                      "triaxial tests run at the same time (--jobs overrides)"),
+        integer_param("study.threads_per_test", 1, 1, 1024,
+                      "OpenMP threads of each triaxial test (--threads overrides)"),
+        bool_param("study.plots", true, "draw the figures (tools/plot/plot_study.py)"),
+    };
+}
+
+std::vector<double> study_suctions(const ParamSet& p) {
+    std::vector<double> s = p.numbers("study.suctions");
+    if (s.empty()) throw InputError("study.suctions: empty, expected at least one suction");
+    for (double v : s)
+        if (!(v >= 0.0))
+            throw InputError("study.suctions: " + num(v) + " Pa, expected suctions >= 0");
+    std::sort(s.begin(), s.end());
+    for (std::size_t i = 1; i < s.size(); ++i)
+        if (test_folder_name(s[i]) == test_folder_name(s[i - 1]))
+            throw InputError("study.suctions: " + num(s[i]) + " Pa appears twice (tests " +
+                             test_folder_name(s[i]) + ")");
+    return s;
+}
+
+std::string test_folder_name(double s) {
+    const double k = s / kPa;
+    char buf[64];
+    if (std::abs(k - std::round(k)) < 1e-9)
+        std::snprintf(buf, sizeof buf, "s%03.0fkPa", std::round(k));
+    else
+        std::snprintf(buf, sizeof buf, "s%07.3fkPa", k);
+    std::string out = buf;
+    std::replace(out.begin(), out.end(), '.', 'p');
+    return out;
+}
+
+bool test_complete(const std::filesystem::path& dir) {
+    std::error_code ec;
+    if (!std::filesystem::exists(dir / "summary.json", ec)) return false;
+    try {
+        const io::JsonValue j = io::read_json_file(dir / "summary.json");
+        return j.find("peak.deviator_stress_Pa") != nullptr &&
+               std::filesystem::exists(dir / "triaxial.csv", ec);
+    } catch (const InputError&) {
+        return false;
+    }
+}
+
+double test_axial_strain(const std::filesystem::path& dir) {
+    std::ifstream in(dir / "triaxial.csv");
+    if (!in) return 0.0;
+    std::string line, last, header;
+    std::getline(in, header);
+    while (std::getline(in, line))
+        if (!line.empty()) last = line;
+    if (last.empty()) return 0.0;
+    const auto h = split_csv(header), c = split_csv(last);
+    for (std::size_t i = 0; i < h.size() && i < c.size(); ++i)
+        if (h[i] == "axial_strain") return std::strtod(c[i].c_str(), nullptr);
+    return 0.0;
+}
+
+StudyTest read_test(const std::filesystem::path& dir, double suction, const std::string& folder) {
+    const auto file = dir / "summary.json";
+    const io::JsonValue j = io::read_json_file(file);
+    StudyTest t;
+    t.suction = suction;
+    t.folder = folder;
+    const double s = need(j, "suction_Pa", file);
+    if (std::abs(s - suction) > 1e-9 * std::max(1.0, suction))
+        throw InputError(file.string() + ": suction_Pa = " + num(s) + ", expected " +
+                         num(suction) + " (a test of another study?)");
+    auto& f = t.figures;
+    f.suction = suction;
+    t.confining_stress = need(j, "confining_stress_Pa", file);
+    f.peak_deviator_stress = need(j, "peak.deviator_stress_Pa", file);
+    f.critical_deviator_stress = need(j, "critical.deviator_stress_Pa", file);
+    f.peak_contact_radial_stress = need(j, "peak.contact_radial_stress_Pa", file);
+    f.critical_contact_radial_stress = need(j, "critical.contact_radial_stress_Pa", file);
+    f.consolidation_contact_radial_stress =
+        need(j, "consolidation.contact_radial_stress_Pa", file);
+    f.degree_of_saturation = j.number_at("consolidation.degree_of_saturation");
+    if (std::isnan(f.degree_of_saturation) && suction == 0.0) f.degree_of_saturation = 1.0;
+    t.peak_axial_strain = j.number_at("peak.axial_strain");
+    t.peak_friction_angle_deg = j.number_at("peak.friction_angle_deg");
+    t.critical_friction_angle_deg = j.number_at("critical.friction_angle_deg");
+    t.critical_void_ratio = j.number_at("critical.void_ratio");
+    t.max_dilatancy = j.number_at("max_dilatancy");
+    t.wall_seconds = j.number_at("wall_seconds");
+    const double steps = j.number_at("steps");
+    t.steps = std::isfinite(steps) ? static_cast<std::int64_t>(steps) : 0;
+    auto cols = read_csv_columns(dir / "triaxial.csv");
+    for (const char* c : {"axial_strain", "volumetric_strain", "deviator_stress_Pa"})
+        if (!cols.count(c))
+            throw InputError((dir / "triaxial.csv").string() + ": no column '" + c + "'");
+    const auto& ea = cols["axial_strain"];
+    for (std::size_t i = 0; i < ea.size(); ++i) {
+        CurvePoint p;
+        p.axial_strain = ea[i];
+        p.volumetric_strain = cols["volumetric_strain"][i];
+        p.deviator_stress = cols["deviator_stress_Pa"][i];
+        p.degree_of_saturation =
+            cols.count("degree_of_saturation") ? cols["degree_of_saturation"][i] : nan;
+        t.curve.push_back(p);
+    }
+    return t;
+}
+
+std::vector<std::pair<std::string, std::string>> study_figures() {
+    return {
+        {"fig1_swrc.png", "Fig. 1: soil-water retention curve, primary drainage and main wetting"},
+        {"fig2_deviator_stress.png", "Fig. 2: deviator stress against axial strain, every suction"},
+        {"fig3_volumetric_strain.png",
+         "Fig. 3: volumetric strain against axial strain, every suction"},
+        {"strength_suction.png", "Peak and critical deviator stress against suction"},
+        {"fig4_chi_saturation.png",
+         "Fig. 4: χ from contact stresses (consolidation, peak, critical) against S_r, with χ = S_r"},
+        {"fig5_chi_fit.png", "Fig. 5: χ from peak strength against s_e/s, the fit and Ω = 0.55"},
+    };
+}
+
+namespace {
+
+struct Verdict {
+    std::string paper, ours, criterion;
+    bool reproduced = false;
+};
+
+std::vector<Verdict> verdicts(const std::vector<StudyTest>& tests, const StudyAnalysis& a) {
+    std::vector<Verdict> v;
+    {
+        Verdict d{"air-entry suction ≈ 20 kPa (Fig. 1)",
+                  "s_e = " + show(a.air_entry_suction / kPa, "%.1f") + " kPa (tangent construction)",
+                  "15 kPa ≤ s_e ≤ 25 kPa"};
+        d.reproduced = a.air_entry_suction >= 15 * kPa && a.air_entry_suction <= 25 * kPa;
+        v.push_back(d);
+    }
+    {
+        const double smax = a.suction_of_max_peak_strength;
+        bool interior = false;
+        if (!tests.empty()) {
+            const double qmax = a.max_peak_strength;
+            interior = tests.front().figures.peak_deviator_stress < qmax &&
+                       tests.back().figures.peak_deviator_stress < qmax;
+        }
+        Verdict d{"peak strength rises with suction to ≈ 40 kPa, then falls (Figs. 2, 5)",
+                  "largest q_peak = " + show(a.max_peak_strength / kPa, "%.1f") + " kPa at s = " +
+                      show(smax / kPa, "%.0f") + " kPa" +
+                      (interior ? ", lower on both sides" : ", not an interior maximum"),
+                  "maximum at 30–50 kPa with lower strength at the smallest and largest suction"};
+        d.reproduced = interior && smax >= 30 * kPa && smax <= 50 * kPa;
+        v.push_back(d);
+    }
+    {
+        Verdict d{"χ = (s_e/s)^Ω with Ω = 0.55, R² = 0.99 (Fig. 5)",
+                  a.fit.ok ? "Ω = " + show(a.fit.omega, "%.3f") + " ± " +
+                                 show(a.fit.omega_std_error, "%.3f") + ", R² = " +
+                                 show(a.fit.r2, "%.3f") + " over " +
+                                 std::to_string(a.fit.used.size()) + " test(s)"
+                           : "no fit (" + a.fit.note + ")",
+                  "|Ω − 0.55| ≤ 0.1"};
+        d.reproduced = a.fit.ok && std::abs(a.fit.omega - 0.55) <= 0.1;
+        v.push_back(d);
+    }
+    {
+        double sum = 0.0;
+        int n = 0;
+        for (std::size_t i = 0; i < tests.size(); ++i)
+            if (tests[i].suction > 0.0 && std::isfinite(a.chi_consolidation[i]) &&
+                std::isfinite(tests[i].figures.degree_of_saturation)) {
+                sum += std::abs(a.chi_consolidation[i] - tests[i].figures.degree_of_saturation);
+                ++n;
+            }
+        const double mad = n > 0 ? sum / n : nan;
+        Verdict d{"χ at the end of consolidation follows χ = S_r (Fig. 4)",
+                  "mean |χ − S_r| = " + show(mad, "%.3f") + " over " + std::to_string(n) +
+                      " test(s) with s > 0",
+                  "mean |χ − S_r| ≤ 0.1"};
+        d.reproduced = n > 0 && mad <= 0.1;
+        v.push_back(d);
+    }
+    return v;
+}
+
+} // namespace
+
+void write_study_outputs(const std::filesystem::path& dir, const std::vector<StudyTest>& tests,
+                         const StudyAnalysis& a, const StudyContext& c) {
+    io::ensure_directory(dir / "tables");
+    const double s_e = a.air_entry_suction;
+    // Tables, one per figure.
+    std::string strength = "suction_Pa,degree_of_saturation,peak_deviator_stress_Pa,"
+                           "critical_deviator_stress_Pa,peak_axial_strain,peak_friction_angle_deg,"
+                           "critical_friction_angle_deg,critical_void_ratio,max_dilatancy\n";
+    std::string chi_sr = "suction_Pa,degree_of_saturation,chi_consolidation,chi_peak,chi_critical,"
+                         "chi_strength\n";
+    std::string chi_fit = "suction_Pa,air_entry_ratio,chi_strength,used_in_fit,chi_fit,"
+                          "chi_khalili_0.55\n";
+    std::string curves = "suction_Pa,axial_strain,volumetric_strain,deviator_stress_Pa,"
+                         "degree_of_saturation\n";
+    for (std::size_t i = 0; i < tests.size(); ++i) {
+        const auto& t = tests[i];
+        const auto& f = t.figures;
+        strength += num(t.suction) + "," + num(f.degree_of_saturation) + "," +
+                    num(f.peak_deviator_stress) + "," + num(f.critical_deviator_stress) + "," +
+                    num(t.peak_axial_strain) + "," + num(t.peak_friction_angle_deg) + "," +
+                    num(t.critical_friction_angle_deg) + "," + num(t.critical_void_ratio) + "," +
+                    num(t.max_dilatancy) + "\n";
+        chi_sr += num(t.suction) + "," + num(f.degree_of_saturation) + "," +
+                  num(a.chi_consolidation[i]) + "," + num(a.chi_peak[i]) + "," +
+                  num(a.chi_critical[i]) + "," + num(a.chi_strength[i]) + "\n";
+        if (t.suction > 0.0) {
+            const bool used =
+                std::find(a.fit.used.begin(), a.fit.used.end(), i) != a.fit.used.end();
+            chi_fit += num(t.suction) + "," + num(s_e / t.suction) + "," +
+                       num(a.chi_strength[i]) + "," + (used ? "1" : "0") + "," +
+                       num(a.fit.ok ? std::pow(s_e / t.suction, a.fit.omega) : nan) + "," +
+                       num(khalili_chi(t.suction, s_e)) + "\n";
+        }
+        for (const auto& p : t.curve)
+            curves += num(t.suction) + "," + num(p.axial_strain) + "," +
+                      num(p.volumetric_strain) + "," + num(p.deviator_stress) + "," +
+                      num(p.degree_of_saturation) + "\n";
+    }
+    io::write_text_file(dir / "tables/strength_suction.csv", strength);
+    io::write_text_file(dir / "tables/fig4_chi_saturation.csv", chi_sr);
+    io::write_text_file(dir / "tables/fig5_chi_fit.csv", chi_fit);
+    io::write_text_file(dir / "tables/fig2_fig3_triaxial_curves.csv", curves);
+
+    // summary.json: stable names.
+    io::JsonObject j;
+    j.add("command", "study")
+        .add("specimen", c.specimen_dir)
+        .add("net_confining_stress_Pa", a.net_confining_stress)
+        .add("air_entry_suction_Pa", s_e)
+        .add("air_entry_definition", "tangent construction on the primary drainage curve")
+        .add("residual_suction_Pa", c.residual_suction)
+        .add("saturated_friction_angle_deg", a.saturated_friction_angle * 180.0 / M_PI)
+        .add("flow_factor", a.flow_factor)
+        .add("suction_of_max_peak_strength_Pa", a.suction_of_max_peak_strength)
+        .add("max_peak_deviator_stress_Pa", a.max_peak_strength);
+    io::JsonObject fit;
+    std::vector<double> used;
+    for (auto i : a.fit.used) used.push_back(tests[i].suction);
+    fit.add("ok", a.fit.ok)
+        .add("omega", a.fit.ok ? a.fit.omega : nan)
+        .add("omega_std_error", a.fit.omega_std_error)
+        .add("r2", a.fit.r2)
+        .add("min_suction_Pa", a.fit.min_suction)
+        .add("max_suction_Pa", a.fit.max_suction)
+        .add("range_detected", a.fit.range_detected)
+        .add("suctions_used_Pa", used)
+        .add("note", a.fit.note)
+        .add("khalili_khabbaz_omega", 0.55);
+    j.add("chi_fit", fit);
+    std::string tests_json = "[";
+    for (std::size_t i = 0; i < tests.size(); ++i) {
+        const auto& t = tests[i];
+        io::JsonObject o;
+        o.add("suction_Pa", t.suction)
+            .add("folder", t.folder)
+            .add("degree_of_saturation", t.figures.degree_of_saturation)
+            .add("chi_consolidation", a.chi_consolidation[i])
+            .add("chi_peak", a.chi_peak[i])
+            .add("chi_critical", a.chi_critical[i])
+            .add("chi_strength", a.chi_strength[i])
+            .add("peak_deviator_stress_Pa", t.figures.peak_deviator_stress)
+            .add("critical_deviator_stress_Pa", t.figures.critical_deviator_stress)
+            .add("peak_axial_strain", t.peak_axial_strain)
+            .add("peak_friction_angle_deg", t.peak_friction_angle_deg)
+            .add("critical_void_ratio", t.critical_void_ratio)
+            .add("steps", t.steps);
+        tests_json += (i ? ",\n    " : "\n    ") + o.line();
+    }
+    tests_json += tests.empty() ? "]" : "\n  ]";
+    std::string text = j.pretty();
+    // JsonObject has no arrays of objects: splice the test list in before the closing brace.
+    const auto close = text.rfind('}');
+    text = text.substr(0, close);
+    while (!text.empty() && (text.back() == '\n' || text.back() == ' ')) text.pop_back();
+    text += ",\n  \"missing_suctions_Pa\": [";
+    for (std::size_t i = 0; i < c.missing_suctions.size(); ++i)
+        text += (i ? ", " : "") + io::json_number(c.missing_suctions[i]);
+    text += "],\n  \"tests\": " + tests_json + "\n}\n";
+    io::write_text_file(dir / "summary.json", text);
+
+    io::JsonObject timings;
+    double total = 0.0;
+    for (const auto& t : tests) {
+        timings.add(t.folder + "_wall_seconds", t.wall_seconds);
+        total += std::isfinite(t.wall_seconds) ? t.wall_seconds : 0.0;
+    }
+    timings.add("tests_wall_seconds_sum", total);
+    io::write_text_file(dir / "timings.json", timings.pretty() + "\n");
+
+    // report.html
+    std::string h =
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n"
+        "<title>dempnm study</title>\n<style>body{font-family:sans-serif;max-width:1100px;"
+        "margin:2em auto;color:#222}table{border-collapse:collapse;margin:1em 0}"
+        "td,th{border:1px solid #bbb;padding:3px 8px;text-align:right}th{background:#eee}"
+        "td.l{text-align:left}.yes{color:#070;font-weight:bold}.no{color:#b00;font-weight:bold}"
+        "img{max-width:100%;border:1px solid #ddd}pre{background:#f6f6f6;padding:8px;"
+        "overflow:auto;max-height:30em;font-size:85%}</style></head><body>\n"
+        "<h1>Suction-controlled triaxial study</h1>\n"
+        "<p>Coupled DEM + pore-network simulation (dempnm): a specimen, its soil-water retention "
+        "curve and one drained triaxial compression test per suction at a net confining stress of " +
+        show(a.net_confining_stress / kPa, "%.3g") + " kPa, each from the same specimen.</p>\n";
+    h += "<h2>The paper's statements beside ours</h2>\n<table><tr><th>paper</th><th>this study"
+         "</th><th>criterion</th><th>verdict</th></tr>\n";
+    for (const auto& v : verdicts(tests, a))
+        h += "<tr><td class=l>" + html_escape(v.paper) + "</td><td class=l>" +
+             html_escape(v.ours) + "</td><td class=l>" + html_escape(v.criterion) +
+             "</td><td class=" + (v.reproduced ? "yes>reproduced" : "no>NOT reproduced") +
+             "</td></tr>\n";
+    h += "</table>\n";
+    if (!c.missing_suctions.empty()) {
+        h += "<p class=no>Tests not finished (left out of every figure):";
+        for (double s : c.missing_suctions) h += " " + show(s / kPa, "%g") + " kPa";
+        h += "</p>\n";
+    }
+    h += "<h2>Figures</h2>\n";
+    for (const auto& [file, caption] : study_figures())
+        h += "<figure><img src=\"plots/" + file + "\" alt=\"" + html_escape(file) +
+             "\"><figcaption>" + html_escape(caption) + " (<code>plots/" + file +
+             "</code>)</figcaption></figure>\n";
+    h += "<h2>The tests</h2>\n<table><tr><th>s [kPa]</th><th>S<sub>r</sub></th><th>q<sub>peak"
+         "</sub> [kPa]</th><th>q<sub>cs</sub> [kPa]</th><th>ε<sub>a,peak</sub></th><th>φ′<sub>"
+         "peak</sub> [°]</th><th>e<sub>cs</sub></th><th>χ cons.</th><th>χ peak</th><th>χ crit."
+         "</th><th>χ strength</th><th>in fit</th></tr>\n";
+    for (std::size_t i = 0; i < tests.size(); ++i) {
+        const auto& t = tests[i];
+        const bool used = std::find(a.fit.used.begin(), a.fit.used.end(), i) != a.fit.used.end();
+        h += "<tr><td>" + show(t.suction / kPa, "%g") + "</td><td>" +
+             show(t.figures.degree_of_saturation, "%.3f") + "</td><td>" +
+             show(t.figures.peak_deviator_stress / kPa, "%.2f") + "</td><td>" +
+             show(t.figures.critical_deviator_stress / kPa, "%.2f") + "</td><td>" +
+             show(t.peak_axial_strain, "%.4f") + "</td><td>" +
+             show(t.peak_friction_angle_deg, "%.1f") + "</td><td>" +
+             show(t.critical_void_ratio, "%.3f") + "</td><td>" +
+             show(a.chi_consolidation[i], "%.3f") + "</td><td>" + show(a.chi_peak[i], "%.3f") +
+             "</td><td>" + show(a.chi_critical[i], "%.3f") + "</td><td>" +
+             show(a.chi_strength[i], "%.3f") + "</td><td>" + (used ? "yes" : "") + "</td></tr>\n";
+    }
+    h += "</table>\n<p>Definitions: s<sub>e</sub> by the tangent construction on the primary "
+         "drainage curve (" +
+         show(s_e / kPa, "%.2f") + " kPa; residual suction " +
+         show(c.residual_suction / kPa, "%.2f") +
+         " kPa). χ from stresses = (σ′<sub>r</sub> − σ<sub>net</sub>)/s with σ′<sub>r</sub> the "
+         "radial contact stress; χ from strength = [q<sub>peak</sub>/(N<sub>φ</sub> − 1) − "
+         "σ<sub>net</sub>]/s with φ′ = " +
+         show(a.saturated_friction_angle * 180.0 / M_PI, "%.2f") +
+         "° from the s = 0 test. Fit ln χ = Ω ln(s<sub>e</sub>/s) by least squares over " +
+         show(a.fit.min_suction / kPa, "%g") + "–" + show(a.fit.max_suction / kPa, "%g") +
+         " kPa (" + (a.fit.range_detected ? "the ascending part, detected" : "given") + ")" +
+         (a.fit.note.empty() ? "" : "; " + html_escape(a.fit.note)) +
+         ". Tables: <code>tables/*.csv</code>; figures in <code>summary.json</code>; wall times in "
+         "<code>timings.json</code>.</p>\n";
+    h += "<h2>The specimen</h2>\n<p>Folder <code>" + html_escape(c.specimen_dir) +
+         "</code>.</p>\n<pre>" + html_escape(c.specimen_summary) + "</pre>\n";
+    h += "<h2>The case</h2>\n<pre>" + html_escape(c.case_toml) + "</pre>\n</body></html>\n";
+    io::write_text_file(dir / "report.html", h);
+}
+
+} // namespace dempnm::lab

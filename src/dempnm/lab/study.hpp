@@ -1,0 +1,77 @@
+#pragma once
+// The paper's study (issue 11): a specimen, its SWRC and one suction-controlled triaxial test per
+// suction, assembled into χ, the power-law fit, tables, a summary and an HTML report. This file
+// holds what does not run a simulation: the [study] schema, the test folders' names and their
+// completeness, reading a finished test, and writing the study's outputs. The command
+// (apps/dempnm/cmd_study.cpp) runs the stages.
+#include "dempnm/core/parameters.hpp"
+#include "dempnm/lab/chi_analysis.hpp"
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace dempnm::lab {
+
+/// The [study] section of a study case: the suction list, the fit range, parallel jobs.
+std::vector<ParamSpec> study_section_schema();
+
+/// The suctions of a study, validated: at least one, none negative, no duplicates; sorted
+/// ascending. Throws InputError naming study.suctions.
+std::vector<double> study_suctions(const ParamSet& params);
+
+/// The folder name of the test at suction s: s000kPa, s010kPa, s012p5kPa, ...
+std::string test_folder_name(double suction);
+
+/// A finished triaxial test: its summary.json parses and holds the peak deviator stress.
+bool test_complete(const std::filesystem::path& dir);
+
+/// One point of a test's curve (triaxial.csv).
+struct CurvePoint {
+    double axial_strain = 0.0, volumetric_strain = 0.0, deviator_stress = 0.0,
+           degree_of_saturation = 0.0;
+};
+
+/// The figures of one finished test.
+struct StudyTest {
+    double suction = 0.0;
+    std::string folder; ///< relative to the study folder (tests/s020kPa)
+    StudyTestFigures figures;
+    double confining_stress = 0.0;
+    double peak_axial_strain = 0.0, peak_friction_angle_deg = 0.0,
+           critical_friction_angle_deg = 0.0, critical_void_ratio = 0.0, max_dilatancy = 0.0;
+    double wall_seconds = 0.0;
+    std::int64_t steps = 0;
+    std::vector<CurvePoint> curve;
+};
+
+/// Read a finished test (summary.json and triaxial.csv of `dir`); throws InputError naming the
+/// file when a figure the study needs is missing.
+StudyTest read_test(const std::filesystem::path& dir, double suction, const std::string& folder);
+
+/// The last axial strain written to a running test's triaxial.csv (0 when none yet).
+double test_axial_strain(const std::filesystem::path& dir);
+
+/// What the report says about the study besides the tests.
+struct StudyContext {
+    std::string case_toml;            ///< the resolved case (run.toml)
+    std::string specimen_dir;         ///< the specimen folder used
+    std::string specimen_summary;     ///< its summary.json text
+    double air_entry_suction = 0.0;   ///< s_e [Pa] (tangent construction)
+    double residual_suction = 0.0;    ///< [Pa]
+    std::string swrc_csv;             ///< path of swrc.csv relative to the study folder
+    double fit_min = 0.0, fit_max = 0.0; ///< user range (0: detected)
+    std::vector<double> missing_suctions; ///< planned tests not finished (collect)
+};
+
+/// Write summary.json, tables/*.csv and report.html into `dir` (atomically). Nothing in them
+/// depends on the wall time or the thread count: the same tests give the same files; the tests'
+/// wall times go to timings.json.
+void write_study_outputs(const std::filesystem::path& dir, const std::vector<StudyTest>& tests,
+                         const StudyAnalysis& analysis, const StudyContext& context);
+
+/// The figures of the report, as written by tools/plot/plot_study.py into DIR/plots.
+std::vector<std::pair<std::string, std::string>> study_figures();
+
+} // namespace dempnm::lab

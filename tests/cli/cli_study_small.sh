@@ -1,0 +1,100 @@
+#!/usr/bin/env bash
+# `dempnm study` end to end on a small specimen (300 spheres, suctions 0 and 40 kPa, a short
+# strain): every output file and a report naming every figure; --jobs 1 and --jobs 2 give identical
+# files; --plan + the planned commands run by hand + --collect gives the same outputs as a local
+# run; a rerun keeps the finished tests; bad input (a negative suction, a case without a stage's
+# section, a specimen folder of another checkpoint version) fails before any work starts.
+# Where this build has no `dempnm triaxial` yet, the tests run with the stand-in
+# lib/fake_triaxial.sh (the contract's files from a closed form).
+HERE=$(dirname "$(realpath "$0")")
+source "$HERE/lib/common.bash" "$@"
+cd "$WORK" || exit 1
+
+TRI_SETS=()
+if "$DEMPNM" print-defaults triaxial >/dev/null 2>&1; then
+    TRI_SETS=(--set triaxial.axial_strain_target=0.01)
+else
+    export DEMPNM_STUDY_TRIAXIAL="$HERE/lib/fake_triaxial.sh"
+    echo "note: no 'dempnm triaxial' in this build; the tests use $DEMPNM_STUDY_TRIAXIAL"
+fi
+SETS=(--set 'study.suctions=0,40e3' --set study.plots=false "${TRI_SETS[@]}")
+
+# The whole case prints and reads back.
+run print-defaults study
+[[ $RC -eq 0 ]] || fail "print-defaults study: exit $RC"
+printf '%s\n' "$OUT" >study.toml
+for sec in specimen compression swrc study; do
+    grep -q "^\[$sec" study.toml || fail "print-defaults study: no [$sec...] section"
+done
+grep -qx 'suctions = \[0.0, 10000.0, 20000.0, 30000.0, 40000.0, 50000.0, 60000.0, 80000.0, 1e+05\]' \
+    study.toml || fail "print-defaults study: not the default suction list"
+expect_ok "study accepts its defaults" study study.toml --check
+
+# A small specimen, prepared once.
+expect_ok "prepare a small specimen" prepare --particles 300 --threads 1 --quiet --out spec \
+    --set compression.target_void_ratio=0 --set compression.final_unbalanced_force_ratio=1e-2
+
+# Bad input: an error before any work (no study folder created).
+expect_error "negative suction" "study.suctions" "-10000" \
+    -- study --specimen spec --set 'study.suctions=0,-10e3' --out bad1
+[[ ! -e bad1 ]] || fail "negative suction: the study folder was created"
+awk '/^\[study\]/{skip=1; next} /^\[/{skip=0} !skip' study.toml >no_study.toml
+expect_error "missing [study] section" "no [study] section" -- study no_study.toml --specimen spec --out bad2
+[[ ! -e bad2 ]] || fail "missing section: the study folder was created"
+cp -r spec spec_old
+printf '\x07' | dd of=spec_old/specimen.checkpoint bs=1 seek=8 count=1 conv=notrunc 2>/dev/null
+expect_error "incompatible specimen" "specimen.checkpoint" -- study --specimen spec_old "${SETS[@]}" --out bad3
+[[ ! -e bad3 ]] || fail "incompatible specimen: the study folder was created"
+rm -rf spec_old/specimen.checkpoint
+expect_error "specimen without checkpoint" "no specimen.checkpoint" -- study --specimen spec_old --out bad4
+
+# The study, one test at a time and two at a time.
+expect_ok "study --jobs 1" study --specimen spec "${SETS[@]}" --jobs 1 --threads 1 --out A
+expect_ok "study --jobs 2" study --specimen spec "${SETS[@]}" --jobs 2 --threads 1 --out B
+for f in summary.json report.html timings.json run.toml swrc/swrc.csv swrc/summary.json \
+    tables/strength_suction.csv tables/fig4_chi_saturation.csv tables/fig5_chi_fit.csv \
+    tables/fig2_fig3_triaxial_curves.csv tests/s000kPa/summary.json tests/s040kPa/summary.json \
+    tests/s000kPa/triaxial.csv tests/s040kPa/triaxial.csv; do
+    [[ -s A/$f ]] || fail "study: no $f"
+done
+for fig in fig1_swrc fig2_deviator_stress fig3_volumetric_strain strength_suction \
+    fig4_chi_saturation fig5_chi_fit; do
+    grep -q "plots/$fig.png" A/report.html || fail "report.html does not name $fig.png"
+done
+for key in air_entry_suction_Pa suction_of_max_peak_strength_Pa '"omega"' '"r2"' chi_consolidation \
+    chi_peak chi_critical chi_strength peak_deviator_stress_Pa degree_of_saturation; do
+    grep -q "$key" A/summary.json || fail "summary.json has no $key"
+done
+/usr/bin/python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); assert len(d["tests"])==2, d["tests"]; assert d["tests"][1]["suction_Pa"]==40000' \
+    A/summary.json || fail "summary.json: not valid JSON with two tests"
+grep -q 'NOT reproduced\|reproduced' A/report.html || fail "report.html has no verdicts"
+compare() { # compare DIR1 DIR2 WHAT: the study's result files are identical
+    local f
+    for f in summary.json report.html tables/strength_suction.csv tables/fig4_chi_saturation.csv \
+        tables/fig5_chi_fit.csv tables/fig2_fig3_triaxial_curves.csv tests/s000kPa/triaxial.csv \
+        tests/s040kPa/triaxial.csv; do
+        local a b
+        a=$(sed "s#$WORK/$1#DIR#g" "$1/$f" 2>/dev/null)
+        b=$(sed "s#$WORK/$2#DIR#g" "$2/$f" 2>/dev/null)
+        [[ "$a" == "$b" ]] || fail "$3: $f differs"
+    done
+}
+compare A B "--jobs 1 vs --jobs 2"
+
+# A rerun keeps the finished tests.
+expect_ok "study rerun" study --specimen spec "${SETS[@]}" --jobs 2 --threads 1 --out A
+[[ $OUT == *"0 triaxial test(s) to run (2 kept)"* ]] || fail "rerun: the finished tests were not kept:"$'\n'"$OUT"
+compare A B "rerun"
+
+# --plan, the commands by hand, --collect.
+expect_ok "study --plan" study --specimen spec "${SETS[@]}" --threads 1 --out C --plan
+[[ $(wc -l <C/plan.txt) -eq 2 ]] || fail "plan.txt: expected 2 lines"
+[[ ! -e C/tests/s000kPa/summary.json ]] || fail "--plan ran a test"
+expect_error "collect before the tests" "not finished" -- study --specimen spec "${SETS[@]}" --out C --collect
+while IFS= read -r line; do
+    bash -c "$line" || fail "planned command failed: $line"
+done <C/plan.txt
+expect_ok "study --collect" study --specimen spec "${SETS[@]}" --out C --collect
+compare A C "--plan + --collect vs a local run"
+
+finish
