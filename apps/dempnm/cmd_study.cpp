@@ -37,7 +37,10 @@ namespace dempnm::app {
 namespace {
 
 struct StudyOptions {
+    std::string command = "study"; ///< "study", or "run" (the study on the demonstration case)
     std::string case_path;
+    std::int64_t particles = 0;
+    bool particles_given = false;
     std::vector<std::string> sets;
     std::string out, specimen;
     int jobs = 0, threads = 0;
@@ -45,7 +48,9 @@ struct StudyOptions {
 };
 
 volatile std::sig_atomic_t g_stop = 0;
-void on_signal(int sig) { g_stop = sig; }
+void on_signal(int sig) {
+    g_stop = sig;
+}
 
 std::string read_text(const std::filesystem::path& p) {
     std::ifstream in(p);
@@ -63,7 +68,8 @@ std::string number_arg(double v) {
 /// The triaxial command's schema, empty while the command does not exist in this build.
 std::vector<ParamSpec> triaxial_schema() {
     const auto names = case_commands();
-    if (std::find(names.begin(), names.end(), "triaxial") == names.end()) return {};
+    if (std::find(names.begin(), names.end(), "triaxial") == names.end())
+        return {};
     return case_schema("triaxial");
 }
 
@@ -74,11 +80,11 @@ bool set_from_specimen(const std::string& key) {
 }
 
 /// `to` (a command's schema) takes every key that `from` has under `prefix` + key.
-void copy_matching(const ParamSet& from, const std::string& prefix, ParamSet& to,
-                   bool only_set) {
+void copy_matching(const ParamSet& from, const std::string& prefix, ParamSet& to, bool only_set) {
     for (const auto& spec : to.schema()) {
         const std::string key = prefix + spec.key;
-        if (!from.has(key) || (only_set && !from.is_set(key))) continue;
+        if (!from.has(key) || (only_set && !from.is_set(key)))
+            continue;
         to.copy_from(from, key, spec.key, "study");
     }
 }
@@ -88,8 +94,9 @@ void copy_matching(const ParamSet& from, const std::string& prefix, ParamSet& to
 dem::System check_specimen(const std::filesystem::path& dir) {
     std::error_code ec;
     if (!std::filesystem::is_directory(dir, ec))
-        throw InputError("--specimen " + dir.string() + ": not a folder, expected a `dempnm "
-                                                         "prepare` run folder");
+        throw InputError("--specimen " + dir.string() +
+                         ": not a folder, expected a `dempnm "
+                         "prepare` run folder");
     for (const char* f : {"specimen.checkpoint", "packing.csv", "summary.json"})
         if (!std::filesystem::exists(dir / f, ec))
             throw InputError("--specimen " + dir.string() + ": no " + f +
@@ -116,9 +123,12 @@ std::vector<ParamSpec> study_schema() {
     std::vector<ParamSpec> prep = case_schema("prepare");
     std::vector<ParamSpec> sw;
     for (auto spec : lab::swrc_schema()) {
-        if (set_from_specimen(spec.key)) continue;
-        if (spec.key == "path.imbibition") spec.default_number = 1.0; // the main wetting branch
-        if (spec.key == "output.vtk_steps") spec.default_number = 0;
+        if (set_from_specimen(spec.key))
+            continue;
+        if (spec.key == "path.imbibition")
+            spec.default_number = 1.0; // the main wetting branch
+        if (spec.key == "output.vtk_steps")
+            spec.default_number = 0;
         spec.key = "swrc." + spec.key;
         sw.push_back(spec);
     }
@@ -128,20 +138,27 @@ std::vector<ParamSpec> study_schema() {
 namespace {
 
 void run_study(const StudyOptions& o) {
-    if (o.plan && o.collect) throw InputError("study: --plan and --collect exclude each other");
-    ParamSet params = load_case("study", o.case_path, o.sets);
+    const std::string& who = o.command;
+    if (o.plan && o.collect)
+        throw InputError(who + ": --plan and --collect exclude each other");
+    ParamSet params = load_case(who, o.case_path, o.sets);
+    if (o.particles_given)
+        params.set_integer("specimen.particles", o.particles, "--particles");
     // A case file must give every stage its section (print-defaults study writes them all): a file
     // without them is most likely another command's case.
     if (!o.case_path.empty()) {
         const auto sections = io::case_file_sections(o.case_path);
         std::vector<std::string> needed{"swrc", "study"};
-        if (o.specimen.empty()) needed.insert(needed.begin(), "specimen");
-        if (!triaxial_schema().empty()) needed.push_back("triaxial");
+        if (o.specimen.empty())
+            needed.insert(needed.begin(), "specimen");
+        if (!triaxial_schema().empty())
+            needed.push_back("triaxial");
         for (const auto& n : needed)
             if (std::find(sections.begin(), sections.end(), n) == sections.end())
                 throw InputError(o.case_path + ": no [" + n +
                                  "] section; a study case has one section per stage ([specimen], "
-                                 "[swrc], [triaxial], [study]; see 'dempnm print-defaults study')");
+                                 "[swrc], [triaxial], [study]; see 'dempnm print-defaults " +
+                                 who + "')");
     }
     const std::vector<double> suctions = lab::study_suctions(params);
     ParamSet prep(case_schema("prepare"));
@@ -157,7 +174,8 @@ void run_study(const StudyOptions& o) {
         given = check_specimen(o.specimen);
     } else {
         const lab::SpecimenParams sp = lab::specimen_params(prep);
-        if (!sp.grading_curve.empty()) (void)lab::read_grading_curve(sp.grading_curve);
+        if (!sp.grading_curve.empty())
+            (void)lab::read_grading_curve(sp.grading_curve);
     }
     const int jobs = o.jobs > 0 ? o.jobs : static_cast<int>(params.integer("study.jobs"));
     const int threads =
@@ -167,7 +185,8 @@ void run_study(const StudyOptions& o) {
                     suctions.size());
         return;
     }
-    if (o.out.empty()) throw CLI::RequiredError("--out");
+    if (o.out.empty())
+        throw CLI::RequiredError("--out");
     const std::filesystem::path dir = std::filesystem::absolute(o.out).lexically_normal();
     const std::string tri_case = tri_schema.empty() ? "" : tri.to_toml();
     {
@@ -183,12 +202,14 @@ void run_study(const StudyOptions& o) {
         o.specimen.empty() ? dir / "specimen"
                            : std::filesystem::absolute(o.specimen).lexically_normal();
     if (!o.collect) {
-        start_run_folder(dir, params, "study", threads);
+        start_run_folder(dir, params, who, threads);
         // 1. The specimen.
         std::error_code ec;
-        if (o.specimen.empty() && !(std::filesystem::exists(specimen_dir / "summary.json", ec) &&
-                                    std::filesystem::exists(specimen_dir / "specimen.checkpoint", ec))) {
-            if (!o.quiet) std::fprintf(stderr, "study: stage 1/3, the specimen\n");
+        if (o.specimen.empty() &&
+            !(std::filesystem::exists(specimen_dir / "summary.json", ec) &&
+              std::filesystem::exists(specimen_dir / "specimen.checkpoint", ec))) {
+            if (!o.quiet)
+                std::fprintf(stderr, "study: stage 1/3, the specimen\n");
             io::ensure_directory(specimen_dir);
             use_threads(std::max(threads * jobs, 1));
             (void)prepare_in_folder(prep, specimen_dir, threads * jobs, o.quiet);
@@ -198,7 +219,8 @@ void run_study(const StudyOptions& o) {
         }
         // 2. Its SWRC.
         if (!std::filesystem::exists(dir / "swrc" / "summary.json", ec)) {
-            if (!o.quiet) std::fprintf(stderr, "study: stage 2/3, the SWRC\n");
+            if (!o.quiet)
+                std::fprintf(stderr, "study: stage 2/3, the SWRC\n");
             const dem::System s = check_specimen(specimen_dir);
             set_swrc_specimen(sw, s, specimen_dir / "packing.csv");
             const lab::SwrcSettings settings = lab::swrc_settings(sw);
@@ -213,9 +235,11 @@ void run_study(const StudyOptions& o) {
     // 3. The tests.
     io::ensure_directory(dir / "tests");
     const std::filesystem::path case_file = dir / "tests" / "triaxial.toml";
-    if (!tri_case.empty() && !o.collect) io::write_text_file(case_file, tri_case);
+    if (!tri_case.empty() && !o.collect)
+        io::write_text_file(case_file, tri_case);
     const char* override_exe = std::getenv("DEMPNM_STUDY_TRIAXIAL"); // tests: a stand-in
-    const std::string exe = override_exe && *override_exe ? override_exe : executable_path().string();
+    const std::string exe =
+        override_exe && *override_exe ? override_exe : executable_path().string();
     std::vector<Test> tests;
     for (double s : suctions) {
         Test t;
@@ -227,7 +251,8 @@ void run_study(const StudyOptions& o) {
     }
     auto command = [&](const Test& t) {
         std::vector<std::string> argv{exe, "triaxial"};
-        if (!tri_case.empty()) argv.push_back(case_file.string());
+        if (!tri_case.empty())
+            argv.push_back(case_file.string());
         for (const std::string& a :
              {std::string("--specimen"), specimen_dir.string(), std::string("--suction"),
               number_arg(t.suction), std::string("--out"), t.dir.string(), std::string("--threads"),
@@ -241,7 +266,8 @@ void run_study(const StudyOptions& o) {
             std::string line;
             for (const auto& a : command(t)) {
                 std::string q = "'";
-                for (char c : a) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+                for (char c : a)
+                    q += c == '\'' ? std::string("'\\''") : std::string(1, c);
                 line += (line.empty() ? "" : " ") + q + "'";
             }
             plan += line + "\n";
@@ -254,14 +280,16 @@ void run_study(const StudyOptions& o) {
     }
     std::vector<std::string> failed;
     if (!o.collect) {
-        const double strain_target =
-            tri.has("triaxial.axial_strain_target") ? tri.number("triaxial.axial_strain_target")
-                                                    : 0.2;
+        const double strain_target = tri.has("triaxial.axial_strain_target")
+                                         ? tri.number("triaxial.axial_strain_target")
+                                         : 0.2;
         std::size_t todo = 0;
-        for (const auto& t : tests) todo += !t.done;
+        for (const auto& t : tests)
+            todo += !t.done;
         if (!o.quiet)
-            std::fprintf(stderr, "study: stage 3/3, %zu triaxial test(s) to run (%zu kept), %d at "
-                                 "a time, %d thread(s) each\n",
+            std::fprintf(stderr,
+                         "study: stage 3/3, %zu triaxial test(s) to run (%zu kept), %d at "
+                         "a time, %d thread(s) each\n",
                          todo, tests.size() - todo, jobs, threads);
         std::signal(SIGINT, on_signal);
         std::signal(SIGTERM, on_signal);
@@ -271,18 +299,23 @@ void run_study(const StudyOptions& o) {
         while (true) {
             while (g_stop == 0 && running < static_cast<std::size_t>(jobs) && next < tests.size()) {
                 Test& t = tests[next++];
-                if (t.done) continue;
+                if (t.done)
+                    continue;
                 io::ensure_directory(t.dir);
                 t.pid = spawn_process(command(t), t.dir / "log.txt");
                 t.started = stage.seconds();
                 ++running;
             }
-            if (running == 0) break;
+            if (running == 0)
+                break;
             for (auto& t : tests) {
-                if (t.pid < 0) continue;
-                if (g_stop != 0) ::kill(t.pid, SIGTERM);
+                if (t.pid < 0)
+                    continue;
+                if (g_stop != 0)
+                    ::kill(t.pid, SIGTERM);
                 const int rc = wait_process(t.pid, g_stop != 0);
-                if (rc < 0) continue;
+                if (rc < 0)
+                    continue;
                 t.pid = -1;
                 t.rc = rc;
                 --running;
@@ -292,7 +325,8 @@ void run_study(const StudyOptions& o) {
                     failed.push_back(t.name + " (exit " + std::to_string(rc) + ", see " +
                                      (t.dir / "log.txt").string() + ")");
             }
-            if (g_stop != 0) continue;
+            if (g_stop != 0)
+                continue;
             // Progress: the strain reached by each test to run; the time left from the rate so
             // far (the consolidation before the shear is not in it: early estimates are low).
             double work = 0.0;
@@ -305,8 +339,8 @@ void run_study(const StudyOptions& o) {
                 k += t.done ? 1 : 0;
             }
             char fig[160];
-            std::snprintf(fig, sizeof fig, "test %zu of %zu running, %zu finished", std::min(
-                              next, tests.size()), tests.size(), k);
+            std::snprintf(fig, sizeof fig, "test %zu of %zu running, %zu finished",
+                          std::min(next, tests.size()), tests.size(), k);
             progress.update(todo > 0 ? work / static_cast<double>(todo) : 1.0, fig);
             std::this_thread::sleep_for(std::chrono::milliseconds(200));
         }
@@ -337,26 +371,34 @@ void run_study(const StudyOptions& o) {
     ctx.fit_min = params.number("study.fit_min_suction");
     ctx.fit_max = params.number("study.fit_max_suction");
     std::vector<lab::StudyTestFigures> figs;
-    for (const auto& r : results) figs.push_back(r.figures);
-    const lab::StudyAnalysis a = lab::analyse_study(figs, results.front().confining_stress,
-                                                    ctx.air_entry_suction, ctx.fit_min, ctx.fit_max);
+    for (const auto& r : results)
+        figs.push_back(r.figures);
+    const lab::StudyAnalysis a = lab::analyse_study(
+        figs, results.front().confining_stress, ctx.air_entry_suction, ctx.fit_min, ctx.fit_max);
     lab::write_study_outputs(dir, results, a, ctx);
     if (params.flag("study.plots")) {
         io::ensure_directory(dir / "plots");
-        run_plot("study", "plot_study.py", {dir.string()}, o.quiet);
+        run_plot(who, "plot_study.py", {dir.string()}, o.quiet);
+        std::error_code ec;
+        if (std::filesystem::exists(specimen_dir / "curves/preparation.csv", ec))
+            run_plot(who, "plot_preparation.py",
+                     {(specimen_dir / "curves/preparation.csv").string(),
+                      (dir / "plots/preparation.png").string()},
+                     o.quiet);
     }
     if (!o.quiet) {
         std::fprintf(stderr,
                      "study: s_e = %.3g kPa; largest peak strength %.3g kPa at s = %.3g kPa; "
                      "Ω = %.3g (R² %.3g, %zu tests); report %s (%s)\n",
                      a.air_entry_suction / 1e3, a.max_peak_strength / 1e3,
-                     a.suction_of_max_peak_strength / 1e3, a.fit.omega, a.fit.r2,
-                     a.fit.used.size(), (dir / "report.html").c_str(),
+                     a.suction_of_max_peak_strength / 1e3, a.fit.omega, a.fit.r2, a.fit.used.size(),
+                     (dir / "report.html").c_str(),
                      Progress::format_duration(wall.seconds()).c_str());
     }
     if (!failed.empty()) {
         std::string list;
-        for (const auto& f : failed) list += "\n  " + f;
+        for (const auto& f : failed)
+            list += "\n  " + f;
         throw NumericalError("study: " + std::to_string(failed.size()) +
                              " test(s) failed (the outputs hold the others):" + list);
     }
@@ -365,13 +407,10 @@ void run_study(const StudyOptions& o) {
                          " planned test(s) not finished; the outputs hold the others");
 }
 
-} // namespace
-
-void register_study(CLI::App& app) {
-    auto o = std::make_shared<StudyOptions>();
-    auto* cmd = app.add_subcommand(
-        "study", "The paper's study: specimen, SWRC, a triaxial test per suction, χ and a report");
-    cmd->add_option("case", o->case_path, "TOML case file (see 'dempnm print-defaults study')")
+/// The options of `study` and `run` (the same command on two default cases).
+void add_study_options(CLI::App* cmd, const std::shared_ptr<StudyOptions>& o) {
+    cmd->add_option("case", o->case_path,
+                    "TOML case file (see 'dempnm print-defaults " + o->command + "')")
         ->check(CLI::ExistingFile);
     add_set_option(cmd, o->sets);
     cmd->add_option("--out", o->out, "study folder (required unless --check)");
@@ -389,7 +428,30 @@ void register_study(CLI::App& app) {
                   "assemble the finished tests of a planned study into its outputs");
     cmd->add_flag("--quiet", o->quiet, "no progress output");
     cmd->add_flag("--check", o->check, "validate the case and the command line, run nothing");
-    cmd->callback([o] { run_study(*o); });
+    cmd->callback([o, cmd] {
+        o->particles_given = o->command == "run" && cmd->count("--particles") > 0;
+        run_study(*o);
+    });
+}
+
+} // namespace
+
+void register_study(CLI::App& app) {
+    auto o = std::make_shared<StudyOptions>();
+    add_study_options(app.add_subcommand("study",
+                                         "The paper's study: specimen, SWRC, a triaxial test per "
+                                         "suction, χ and a report"),
+                      o);
+}
+
+void register_run(CLI::App& app) {
+    auto o = std::make_shared<StudyOptions>();
+    o->command = "run";
+    auto* cmd = app.add_subcommand(
+        "run", "The main job: the paper's study (specimen, SWRC, triaxial tests over suction, χ, "
+               "report) at a demonstration size");
+    cmd->add_option("--particles", o->particles, "number of spheres (default: the demo size)");
+    add_study_options(cmd, o);
 }
 
 } // namespace dempnm::app

@@ -16,7 +16,8 @@ namespace dempnm::app {
 std::filesystem::path executable_path() {
     std::error_code ec;
     auto p = std::filesystem::read_symlink("/proc/self/exe", ec);
-    if (ec) throw std::runtime_error("cannot find this executable (/proc/self/exe)");
+    if (ec)
+        throw std::runtime_error("cannot find this executable (/proc/self/exe)");
     return p;
 }
 
@@ -25,16 +26,19 @@ std::filesystem::path find_plot_script(const std::string& name) {
     const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
     if (!ec) {
         const auto installed = exe.parent_path().parent_path() / "share/dempnm/plot" / name;
-        if (std::filesystem::exists(installed, ec)) return installed;
+        if (std::filesystem::exists(installed, ec))
+            return installed;
     }
     const auto source = std::filesystem::path(DEMPNM_SOURCE_DIR) / "tools/plot" / name;
-    if (std::filesystem::exists(source, ec)) return source;
+    if (std::filesystem::exists(source, ec))
+        return source;
     return {};
 }
 
 pid_t spawn_process(const std::vector<std::string>& argv, const std::filesystem::path& log) {
     std::vector<char*> args;
-    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    for (const auto& a : argv)
+        args.push_back(const_cast<char*>(a.c_str()));
     args.push_back(nullptr);
     posix_spawn_file_actions_t actions;
     posix_spawn_file_actions_init(&actions);
@@ -57,10 +61,14 @@ int wait_process(pid_t pid, bool block) {
     do {
         r = waitpid(pid, &status, block ? 0 : WNOHANG);
     } while (r < 0 && errno == EINTR);
-    if (r == 0) return -1;
-    if (r < 0) throw std::runtime_error("waitpid failed: " + std::string(std::strerror(errno)));
-    if (WIFEXITED(status)) return WEXITSTATUS(status);
-    if (WIFSIGNALED(status)) return 128 + WTERMSIG(status);
+    if (r == 0)
+        return -1;
+    if (r < 0)
+        throw std::runtime_error("waitpid failed: " + std::string(std::strerror(errno)));
+    if (WIFEXITED(status))
+        return WEXITSTATUS(status);
+    if (WIFSIGNALED(status))
+        return 128 + WTERMSIG(status);
     return 1;
 }
 
@@ -81,12 +89,13 @@ bool run_plot(const std::string& who, const std::string& script,
     try {
         rc = wait_process(spawn_process(argv, {}));
     } catch (const std::exception& e) {
-        if (!quiet) std::fprintf(stderr, "%s: plot %s: %s\n", who.c_str(), script.c_str(), e.what());
+        if (!quiet)
+            std::fprintf(stderr, "%s: plot %s: %s\n", who.c_str(), script.c_str(), e.what());
         return false;
     }
     if (rc != 0 && !quiet)
-        std::fprintf(stderr, "%s: plot %s failed (is python3-matplotlib installed?)\n",
-                     who.c_str(), script.c_str());
+        std::fprintf(stderr, "%s: plot %s failed (is python3-matplotlib installed?)\n", who.c_str(),
+                     script.c_str());
     return rc == 0;
 }
 

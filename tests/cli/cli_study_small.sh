@@ -30,6 +30,15 @@ grep -qx 'suctions = \[0.0, 10000.0, 20000.0, 30000.0, 40000.0, 50000.0, 60000.0
     study.toml || fail "print-defaults study: not the default suction list"
 expect_ok "study accepts its defaults" study study.toml --check
 
+# --set on the commands that read a case: typed by the schema, errors name the option and the key.
+expect_error "prepare --set: not a number" "--set contact.friction=abc" "a number in" \
+    -- prepare --set contact.friction=abc --check
+expect_error "swrc --set: unknown key" "unknown parameter 'fluid.tension'" \
+    -- swrc --set fluid.tension=1 --packing x.csv --check
+expect_error "study --set: bad list" "study.suctions" "not a number" \
+    -- study --set study.suctions=0,abc --check
+expect_ok "run --set" run --set specimen.particles=500 --set swrc.path.imbibition=true --check
+
 # A small specimen, prepared once.
 expect_ok "prepare a small specimen" prepare --particles 300 --threads 1 --quiet --out spec \
     --set compression.target_void_ratio=0 --set compression.final_unbalanced_force_ratio=1e-2

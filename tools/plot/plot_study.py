@@ -47,12 +47,16 @@ def fig_swrc(d, out, summary):
         return
     r = rows(path)
     fig, ax = plt.subplots(figsize=(6.5, 4.2))
+    last_dry = None
     for branch, style, label in (("drying", "-", "primary drainage"), ("wetting", "--", "main wetting")):
         pts = [(num(x["suction_Pa"]) / 1e3, num(x["degree_of_saturation"])) for x in r
                if x["branch"] == branch and num(x["suction_Pa"]) > 0]
+        if branch == "wetting" and pts and last_dry:
+            pts.insert(0, last_dry)  # wetting starts from the end of the drying branch
         if pts:
-            pts.sort() if branch == "drying" else None
             ax.step([p[0] for p in pts], [p[1] for p in pts], style, where="post", label=label)
+            if branch == "drying":
+                last_dry = pts[-1]
     se = summary.get("air_entry_suction_Pa")
     if se:
         ax.axvline(se / 1e3, color="0.5", lw=0.8, ls=":")
@@ -108,6 +112,9 @@ def fig_strength(d, out, summary):
     fig, ax = plt.subplots(figsize=(6.5, 4.2))
     ax.plot(s, [num(x["peak_deviator_stress_Pa"]) / 1e3 for x in r], "o-", label="peak")
     ax.plot(s, [num(x["critical_deviator_stress_Pa"]) / 1e3 for x in r], "s--", label="critical state")
+    cap = [abs(num(x.get("consolidation_capillary_radial_stress_Pa"))) / 1e3 for x in r]
+    if any(math.isfinite(c) and c > 0 for c in cap):
+        ax.plot(s, cap, "d:", color="C4", label="|σ_cap,r| at consolidation (≈ χ s)")
     smax = summary.get("suction_of_max_peak_strength_Pa")
     if smax is not None:
         ax.axvline(smax / 1e3, color="0.5", lw=0.8, ls=":")

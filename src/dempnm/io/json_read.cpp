@@ -17,7 +17,8 @@ class Parser {
     JsonValue document() {
         JsonValue v = value();
         skip();
-        if (pos_ != text_.size()) fail("text after the JSON value");
+        if (pos_ != text_.size())
+            fail("text after the JSON value");
         return v;
     }
 
@@ -48,22 +49,36 @@ class Parser {
         return false;
     }
     std::string string() {
-        if (!eat('"')) fail("expected a string");
+        if (!eat('"'))
+            fail("expected a string");
         std::string out;
         while (pos_ < text_.size() && text_[pos_] != '"') {
             char c = text_[pos_++];
             if (c == '\\') {
-                if (pos_ >= text_.size()) fail("unterminated escape");
+                if (pos_ >= text_.size())
+                    fail("unterminated escape");
                 const char e = text_[pos_++];
                 switch (e) {
-                case 'n': out += '\n'; break;
-                case 't': out += '\t'; break;
-                case 'r': out += '\r'; break;
-                case 'b': out += '\b'; break;
-                case 'f': out += '\f'; break;
+                case 'n':
+                    out += '\n';
+                    break;
+                case 't':
+                    out += '\t';
+                    break;
+                case 'r':
+                    out += '\r';
+                    break;
+                case 'b':
+                    out += '\b';
+                    break;
+                case 'f':
+                    out += '\f';
+                    break;
                 case 'u': {
-                    if (pos_ + 4 > text_.size()) fail("short \\u escape");
-                    const unsigned cp = static_cast<unsigned>(std::stoul(text_.substr(pos_, 4), nullptr, 16));
+                    if (pos_ + 4 > text_.size())
+                        fail("short \\u escape");
+                    const unsigned cp =
+                        static_cast<unsigned>(std::stoul(text_.substr(pos_, 4), nullptr, 16));
                     pos_ += 4;
                     if (cp < 0x80) {
                         out += static_cast<char>(cp);
@@ -77,39 +92,48 @@ class Parser {
                     }
                     break;
                 }
-                default: out += e;
+                default:
+                    out += e;
                 }
             } else {
                 out += c;
             }
         }
-        if (pos_ >= text_.size()) fail("unterminated string");
+        if (pos_ >= text_.size())
+            fail("unterminated string");
         ++pos_;
         return out;
     }
     JsonValue value() {
         skip();
-        if (pos_ >= text_.size()) fail("unexpected end");
+        if (pos_ >= text_.size())
+            fail("unexpected end");
         JsonValue v;
         const char c = text_[pos_];
         if (c == '{') {
             ++pos_;
             v.type = JsonValue::Type::object;
-            if (eat('}')) return v;
+            if (eat('}'))
+                return v;
             do {
                 skip();
                 std::string key = string();
-                if (!eat(':')) fail("expected ':'");
+                if (!eat(':'))
+                    fail("expected ':'");
                 v.members[key] = value();
             } while (eat(','));
-            if (!eat('}')) fail("expected ',' or '}'");
+            if (!eat('}'))
+                fail("expected ',' or '}'");
         } else if (c == '[') {
             ++pos_;
             v.type = JsonValue::Type::array;
-            if (eat(']')) return v;
-            do v.items.push_back(value());
+            if (eat(']'))
+                return v;
+            do
+                v.items.push_back(value());
             while (eat(','));
-            if (!eat(']')) fail("expected ',' or ']'");
+            if (!eat(']'))
+                fail("expected ',' or ']'");
         } else if (c == '"') {
             v.type = JsonValue::Type::string;
             v.text = string();
@@ -122,7 +146,8 @@ class Parser {
         } else {
             const char* b = text_.data() + pos_;
             const auto [ptr, ec] = std::from_chars(b, text_.data() + text_.size(), v.number);
-            if (ec != std::errc() || ptr == b) fail("expected a value");
+            if (ec != std::errc() || ptr == b)
+                fail("expected a value");
             pos_ += static_cast<std::size_t>(ptr - b);
             v.type = JsonValue::Type::number;
         }
@@ -142,10 +167,12 @@ const JsonValue* JsonValue::find(const std::string& path) const {
     while (v && start <= path.size()) {
         const auto dot = path.find('.', start);
         const std::string key = path.substr(start, dot == std::string::npos ? dot : dot - start);
-        if (v->type != Type::object) return nullptr;
+        if (v->type != Type::object)
+            return nullptr;
         auto it = v->members.find(key);
         v = it == v->members.end() ? nullptr : &it->second;
-        if (dot == std::string::npos) break;
+        if (dot == std::string::npos)
+            break;
         start = dot + 1;
     }
     return v;
@@ -162,7 +189,8 @@ JsonValue parse_json(const std::string& text, const std::string& name) {
 
 JsonValue read_json_file(const std::filesystem::path& path) {
     std::ifstream in(path);
-    if (!in) throw InputError(path.string() + ": cannot open");
+    if (!in)
+        throw InputError(path.string() + ": cannot open");
     std::stringstream ss;
     ss << in.rdbuf();
     return parse_json(ss.str(), path.string());

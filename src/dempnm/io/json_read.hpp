@@ -15,8 +15,8 @@ struct JsonValue {
     bool boolean = false;
     double number = 0.0;
     std::string text;
-    std::vector<JsonValue> items;              ///< array
-    std::map<std::string, JsonValue> members;  ///< object
+    std::vector<JsonValue> items;             ///< array
+    std::map<std::string, JsonValue> members; ///< object
 
     /// The value at a dotted path ("peak.deviator_stress_Pa"), nullptr if absent.
     const JsonValue* find(const std::string& path) const;

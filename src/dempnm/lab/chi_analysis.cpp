@@ -11,12 +11,14 @@ constexpr double nan = std::numeric_limits<double>::quiet_NaN();
 
 double chi_from_contact_stress(double contact_radial_stress, double net_confining_stress,
                                double suction) {
-    if (!(suction > 0.0)) return nan;
+    if (!(suction > 0.0))
+        return nan;
     return (contact_radial_stress - net_confining_stress) / suction;
 }
 
 double friction_angle(double q, double sigma3) {
-    if (!(q + 2.0 * sigma3 > 0.0)) return nan;
+    if (!(q + 2.0 * sigma3 > 0.0))
+        return nan;
     return std::asin(q / (q + 2.0 * sigma3));
 }
 
@@ -25,19 +27,20 @@ double flow_factor(double phi) {
     return (1.0 + s) / (1.0 - s);
 }
 
-double chi_from_strength(double q_peak, double net_confining_stress, double suction,
-                         double n_phi) {
-    if (!(suction > 0.0) || !(n_phi > 1.0)) return nan;
+double chi_from_strength(double q_peak, double net_confining_stress, double suction, double n_phi) {
+    if (!(suction > 0.0) || !(n_phi > 1.0))
+        return nan;
     return (q_peak / (n_phi - 1.0) - net_confining_stress) / suction;
 }
 
 double khalili_chi(double suction, double air_entry_suction, double omega) {
-    if (suction <= air_entry_suction) return 1.0;
+    if (suction <= air_entry_suction)
+        return 1.0;
     return std::pow(air_entry_suction / suction, omega);
 }
 
-PowerLawFit fit_power_law(std::span<const double> suction, std::span<const double> chi,
-                          double s_e, double min_s, double max_s) {
+PowerLawFit fit_power_law(std::span<const double> suction, std::span<const double> chi, double s_e,
+                          double min_s, double max_s) {
     PowerLawFit f;
     f.min_suction = min_s;
     f.max_suction = max_s;
@@ -48,7 +51,8 @@ PowerLawFit fit_power_law(std::span<const double> suction, std::span<const doubl
     std::vector<double> x, y;
     for (std::size_t i = 0; i < suction.size() && i < chi.size(); ++i) {
         const double s = suction[i];
-        if (!(s >= min_s && s <= max_s && s > s_e)) continue;
+        if (!(s >= min_s && s <= max_s && s > s_e))
+            continue;
         if (!(chi[i] > 0.0)) {
             char buf[96];
             std::snprintf(buf, sizeof buf, "%sχ = %.3g at s = %.4g kPa left out (not > 0)",
@@ -98,12 +102,13 @@ std::size_t index_of_max(std::span<const double> v) {
 std::pair<double, double> ascending_range(std::span<const double> suction,
                                           std::span<const double> peak, double s_e) {
     const std::size_t k = index_of_max(peak);
-    if (k == static_cast<std::size_t>(-1)) return {s_e, s_e};
+    if (k == static_cast<std::size_t>(-1))
+        return {s_e, s_e};
     return {s_e, suction[k]};
 }
 
-StudyAnalysis analyse_study(std::span<const StudyTestFigures> tests, double sigma_net,
-                            double s_e, double fit_min, double fit_max) {
+StudyAnalysis analyse_study(std::span<const StudyTestFigures> tests, double sigma_net, double s_e,
+                            double fit_min, double fit_max) {
     StudyAnalysis a;
     a.net_confining_stress = sigma_net;
     a.air_entry_suction = s_e;
@@ -138,8 +143,10 @@ StudyAnalysis analyse_study(std::span<const StudyTestFigures> tests, double sigm
         lo = r.first;
         hi = r.second;
     } else {
-        if (!(lo > 0.0)) lo = 0.0;
-        if (!(hi > 0.0)) hi = std::numeric_limits<double>::infinity();
+        if (!(lo > 0.0))
+            lo = 0.0;
+        if (!(hi > 0.0))
+            hi = std::numeric_limits<double>::infinity();
     }
     a.fit = fit_power_law(s, a.chi_strength, s_e, lo, hi);
     a.fit.range_detected = detect;

@@ -41,13 +41,13 @@ double khalili_chi(double suction, double air_entry_suction, double omega = 0.55
 
 struct PowerLawFit {
     bool ok = false;
-    double omega = 0.0;          ///< Ω [-]
+    double omega = 0.0;           ///< Ω [-]
     double omega_std_error = 0.0; ///< standard error of Ω (NaN with one point)
-    double r2 = 0.0;             ///< 1 − SS_res/SS_tot of ln χ (NaN with fewer than two points)
+    double r2 = 0.0;              ///< 1 − SS_res/SS_tot of ln χ (NaN with fewer than two points)
     double min_suction = 0.0, max_suction = 0.0; ///< the range fitted [Pa]
-    bool range_detected = true;  ///< false when the user gave the range
-    std::vector<std::size_t> used; ///< indices of the points fitted
-    std::string note;            ///< why not ok, or what was left out
+    bool range_detected = true;                  ///< false when the user gave the range
+    std::vector<std::size_t> used;               ///< indices of the points fitted
+    std::string note;                            ///< why not ok, or what was left out
 };
 
 /// Least-squares Ω of ln χ = Ω ln(s_e/s) over the points with min_s <= s <= max_s, s > s_e and
@@ -69,16 +69,16 @@ struct StudyTestFigures {
     double suction = 0.0;              ///< [Pa]
     double degree_of_saturation = 1.0; ///< at the end of consolidation (NaN if dry)
     double peak_deviator_stress = 0.0, critical_deviator_stress = 0.0; ///< [Pa]
-    double consolidation_contact_radial_stress = 0.0; ///< σ'_r [Pa]
+    double consolidation_contact_radial_stress = 0.0;                  ///< σ'_r [Pa]
     double peak_contact_radial_stress = 0.0, critical_contact_radial_stress = 0.0;
 };
 
 /// χ of each test and the study's figures.
 struct StudyAnalysis {
-    double net_confining_stress = 0.0; ///< [Pa]
-    double air_entry_suction = 0.0;    ///< [Pa]
+    double net_confining_stress = 0.0;     ///< [Pa]
+    double air_entry_suction = 0.0;        ///< [Pa]
     double saturated_friction_angle = 0.0; ///< φ' at peak of the s = 0 test [rad] (NaN if none)
-    double flow_factor = 0.0;          ///< N_φ of it
+    double flow_factor = 0.0;              ///< N_φ of it
     std::vector<double> chi_consolidation, chi_peak, chi_critical, chi_strength;
     double suction_of_max_peak_strength = 0.0, max_peak_strength = 0.0;
     PowerLawFit fit;

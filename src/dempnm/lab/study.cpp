@@ -20,7 +20,8 @@ constexpr double nan = std::numeric_limits<double>::quiet_NaN();
 constexpr double kPa = 1e3;
 
 std::string num(double v, const char* f = "%.9g") {
-    if (!std::isfinite(v)) return "";
+    if (!std::isfinite(v))
+        return "";
     char buf[48];
     std::snprintf(buf, sizeof buf, f, v);
     return buf;
@@ -36,11 +37,20 @@ std::string html_escape(const std::string& s) {
     std::string out;
     for (char c : s) {
         switch (c) {
-        case '<': out += "&lt;"; break;
-        case '>': out += "&gt;"; break;
-        case '&': out += "&amp;"; break;
-        case '"': out += "&quot;"; break;
-        default: out += c;
+        case '<':
+            out += "&lt;";
+            break;
+        case '>':
+            out += "&gt;";
+            break;
+        case '&':
+            out += "&amp;";
+            break;
+        case '"':
+            out += "&quot;";
+            break;
+        default:
+            out += c;
         }
     }
     return out;
@@ -64,21 +74,26 @@ std::vector<std::string> split_csv(const std::string& line) {
 /// Columns of a CSV file by header name; rows of numbers (empty or unparsable cells: NaN).
 std::map<std::string, std::vector<double>> read_csv_columns(const std::filesystem::path& file) {
     std::ifstream in(file);
-    if (!in) throw InputError(file.string() + ": cannot open");
+    if (!in)
+        throw InputError(file.string() + ": cannot open");
     std::string line;
-    if (!std::getline(in, line)) throw InputError(file.string() + ": empty, expected a header");
+    if (!std::getline(in, line))
+        throw InputError(file.string() + ": empty, expected a header");
     const auto header = split_csv(line);
     std::map<std::string, std::vector<double>> cols;
-    for (const auto& h : header) cols[h];
+    for (const auto& h : header)
+        cols[h];
     while (std::getline(in, line)) {
-        if (line.empty()) continue;
+        if (line.empty())
+            continue;
         const auto cells = split_csv(line);
         for (std::size_t i = 0; i < header.size(); ++i) {
             double v = nan;
             if (i < cells.size() && !cells[i].empty()) {
                 char* end = nullptr;
                 v = std::strtod(cells[i].c_str(), &end);
-                if (end == cells[i].c_str()) v = nan;
+                if (end == cells[i].c_str())
+                    v = nan;
             }
             cols[header[i]].push_back(v);
         }
@@ -88,7 +103,8 @@ std::map<std::string, std::vector<double>> read_csv_columns(const std::filesyste
 
 double need(const io::JsonValue& j, const std::string& key, const std::filesystem::path& file) {
     const io::JsonValue* v = j.find(key);
-    if (!v) throw InputError(file.string() + ": no '" + key + "', expected a triaxial summary");
+    if (!v)
+        throw InputError(file.string() + ": no '" + key + "', expected a triaxial summary");
     return v->type == io::JsonValue::Type::number ? v->number : nan;
 }
 
@@ -116,7 +132,8 @@ std::vector<ParamSpec> study_section_schema() {
 
 std::vector<double> study_suctions(const ParamSet& p) {
     std::vector<double> s = p.numbers("study.suctions");
-    if (s.empty()) throw InputError("study.suctions: empty, expected at least one suction");
+    if (s.empty())
+        throw InputError("study.suctions: empty, expected at least one suction");
     for (double v : s)
         if (!(v >= 0.0))
             throw InputError("study.suctions: " + num(v) + " Pa, expected suctions >= 0");
@@ -142,7 +159,8 @@ std::string test_folder_name(double s) {
 
 bool test_complete(const std::filesystem::path& dir) {
     std::error_code ec;
-    if (!std::filesystem::exists(dir / "summary.json", ec)) return false;
+    if (!std::filesystem::exists(dir / "summary.json", ec))
+        return false;
     try {
         const io::JsonValue j = io::read_json_file(dir / "summary.json");
         return j.find("peak.deviator_stress_Pa") != nullptr &&
@@ -154,15 +172,19 @@ bool test_complete(const std::filesystem::path& dir) {
 
 double test_axial_strain(const std::filesystem::path& dir) {
     std::ifstream in(dir / "triaxial.csv");
-    if (!in) return 0.0;
+    if (!in)
+        return 0.0;
     std::string line, last, header;
     std::getline(in, header);
     while (std::getline(in, line))
-        if (!line.empty()) last = line;
-    if (last.empty()) return 0.0;
+        if (!line.empty())
+            last = line;
+    if (last.empty())
+        return 0.0;
     const auto h = split_csv(header), c = split_csv(last);
     for (std::size_t i = 0; i < h.size() && i < c.size(); ++i)
-        if (h[i] == "axial_strain") return std::strtod(c[i].c_str(), nullptr);
+        if (h[i] == "axial_strain")
+            return std::strtod(c[i].c_str(), nullptr);
     return 0.0;
 }
 
@@ -174,8 +196,8 @@ StudyTest read_test(const std::filesystem::path& dir, double suction, const std:
     t.folder = folder;
     const double s = need(j, "suction_Pa", file);
     if (std::abs(s - suction) > 1e-9 * std::max(1.0, suction))
-        throw InputError(file.string() + ": suction_Pa = " + num(s) + ", expected " +
-                         num(suction) + " (a test of another study?)");
+        throw InputError(file.string() + ": suction_Pa = " + num(s) + ", expected " + num(suction) +
+                         " (a test of another study?)");
     auto& f = t.figures;
     f.suction = suction;
     t.confining_stress = need(j, "confining_stress_Pa", file);
@@ -183,15 +205,17 @@ StudyTest read_test(const std::filesystem::path& dir, double suction, const std:
     f.critical_deviator_stress = need(j, "critical.deviator_stress_Pa", file);
     f.peak_contact_radial_stress = need(j, "peak.contact_radial_stress_Pa", file);
     f.critical_contact_radial_stress = need(j, "critical.contact_radial_stress_Pa", file);
-    f.consolidation_contact_radial_stress =
-        need(j, "consolidation.contact_radial_stress_Pa", file);
+    f.consolidation_contact_radial_stress = need(j, "consolidation.contact_radial_stress_Pa", file);
     f.degree_of_saturation = j.number_at("consolidation.degree_of_saturation");
-    if (std::isnan(f.degree_of_saturation) && suction == 0.0) f.degree_of_saturation = 1.0;
+    if (std::isnan(f.degree_of_saturation) && suction == 0.0)
+        f.degree_of_saturation = 1.0;
     t.peak_axial_strain = j.number_at("peak.axial_strain");
     t.peak_friction_angle_deg = j.number_at("peak.friction_angle_deg");
     t.critical_friction_angle_deg = j.number_at("critical.friction_angle_deg");
     t.critical_void_ratio = j.number_at("critical.void_ratio");
     t.max_dilatancy = j.number_at("max_dilatancy");
+    t.consolidation_capillary_radial_stress =
+        j.number_at("consolidation.capillary_radial_stress_Pa");
     t.wall_seconds = j.number_at("wall_seconds");
     const double steps = j.number_at("steps");
     t.steps = std::isfinite(steps) ? static_cast<std::int64_t>(steps) : 0;
@@ -219,8 +243,8 @@ std::vector<std::pair<std::string, std::string>> study_figures() {
         {"fig3_volumetric_strain.png",
          "Fig. 3: volumetric strain against axial strain, every suction"},
         {"strength_suction.png", "Peak and critical deviator stress against suction"},
-        {"fig4_chi_saturation.png",
-         "Fig. 4: χ from contact stresses (consolidation, peak, critical) against S_r, with χ = S_r"},
+        {"fig4_chi_saturation.png", "Fig. 4: χ from contact stresses (consolidation, peak, "
+                                    "critical) against S_r, with χ = S_r"},
         {"fig5_chi_fit.png", "Fig. 5: χ from peak strength against s_e/s, the fit and Ω = 0.55"},
     };
 }
@@ -236,7 +260,8 @@ std::vector<Verdict> verdicts(const std::vector<StudyTest>& tests, const StudyAn
     std::vector<Verdict> v;
     {
         Verdict d{"air-entry suction ≈ 20 kPa (Fig. 1)",
-                  "s_e = " + show(a.air_entry_suction / kPa, "%.1f") + " kPa (tangent construction)",
+                  "s_e = " + show(a.air_entry_suction / kPa, "%.1f") +
+                      " kPa (tangent construction)",
                   "15 kPa ≤ s_e ≤ 25 kPa"};
         d.reproduced = a.air_entry_suction >= 15 * kPa && a.air_entry_suction <= 25 * kPa;
         v.push_back(d);
@@ -250,8 +275,8 @@ std::vector<Verdict> verdicts(const std::vector<StudyTest>& tests, const StudyAn
                        tests.back().figures.peak_deviator_stress < qmax;
         }
         Verdict d{"peak strength rises with suction to ≈ 40 kPa, then falls (Figs. 2, 5)",
-                  "largest q_peak = " + show(a.max_peak_strength / kPa, "%.1f") + " kPa at s = " +
-                      show(smax / kPa, "%.0f") + " kPa" +
+                  "largest q_peak = " + show(a.max_peak_strength / kPa, "%.1f") +
+                      " kPa at s = " + show(smax / kPa, "%.0f") + " kPa" +
                       (interior ? ", lower on both sides" : ", not an interior maximum"),
                   "maximum at 30–50 kPa with lower strength at the smallest and largest suction"};
         d.reproduced = interior && smax >= 30 * kPa && smax <= 50 * kPa;
@@ -260,8 +285,8 @@ std::vector<Verdict> verdicts(const std::vector<StudyTest>& tests, const StudyAn
     {
         Verdict d{"χ = (s_e/s)^Ω with Ω = 0.55, R² = 0.99 (Fig. 5)",
                   a.fit.ok ? "Ω = " + show(a.fit.omega, "%.3f") + " ± " +
-                                 show(a.fit.omega_std_error, "%.3f") + ", R² = " +
-                                 show(a.fit.r2, "%.3f") + " over " +
+                                 show(a.fit.omega_std_error, "%.3f") +
+                                 ", R² = " + show(a.fit.r2, "%.3f") + " over " +
                                  std::to_string(a.fit.used.size()) + " test(s)"
                            : "no fit (" + a.fit.note + ")",
                   "|Ω − 0.55| ≤ 0.1"};
@@ -297,7 +322,8 @@ void write_study_outputs(const std::filesystem::path& dir, const std::vector<Stu
     // Tables, one per figure.
     std::string strength = "suction_Pa,degree_of_saturation,peak_deviator_stress_Pa,"
                            "critical_deviator_stress_Pa,peak_axial_strain,peak_friction_angle_deg,"
-                           "critical_friction_angle_deg,critical_void_ratio,max_dilatancy\n";
+                           "critical_friction_angle_deg,critical_void_ratio,max_dilatancy,"
+                           "consolidation_capillary_radial_stress_Pa\n";
     std::string chi_sr = "suction_Pa,degree_of_saturation,chi_consolidation,chi_peak,chi_critical,"
                          "chi_strength\n";
     std::string chi_fit = "suction_Pa,air_entry_ratio,chi_strength,used_in_fit,chi_fit,"
@@ -311,22 +337,22 @@ void write_study_outputs(const std::filesystem::path& dir, const std::vector<Stu
                     num(f.peak_deviator_stress) + "," + num(f.critical_deviator_stress) + "," +
                     num(t.peak_axial_strain) + "," + num(t.peak_friction_angle_deg) + "," +
                     num(t.critical_friction_angle_deg) + "," + num(t.critical_void_ratio) + "," +
-                    num(t.max_dilatancy) + "\n";
+                    num(t.max_dilatancy) + "," + num(t.consolidation_capillary_radial_stress) +
+                    "\n";
         chi_sr += num(t.suction) + "," + num(f.degree_of_saturation) + "," +
                   num(a.chi_consolidation[i]) + "," + num(a.chi_peak[i]) + "," +
                   num(a.chi_critical[i]) + "," + num(a.chi_strength[i]) + "\n";
         if (t.suction > 0.0) {
             const bool used =
                 std::find(a.fit.used.begin(), a.fit.used.end(), i) != a.fit.used.end();
-            chi_fit += num(t.suction) + "," + num(s_e / t.suction) + "," +
-                       num(a.chi_strength[i]) + "," + (used ? "1" : "0") + "," +
+            chi_fit += num(t.suction) + "," + num(s_e / t.suction) + "," + num(a.chi_strength[i]) +
+                       "," + (used ? "1" : "0") + "," +
                        num(a.fit.ok ? std::pow(s_e / t.suction, a.fit.omega) : nan) + "," +
                        num(khalili_chi(t.suction, s_e)) + "\n";
         }
         for (const auto& p : t.curve)
-            curves += num(t.suction) + "," + num(p.axial_strain) + "," +
-                      num(p.volumetric_strain) + "," + num(p.deviator_stress) + "," +
-                      num(p.degree_of_saturation) + "\n";
+            curves += num(t.suction) + "," + num(p.axial_strain) + "," + num(p.volumetric_strain) +
+                      "," + num(p.deviator_stress) + "," + num(p.degree_of_saturation) + "\n";
     }
     io::write_text_file(dir / "tables/strength_suction.csv", strength);
     io::write_text_file(dir / "tables/fig4_chi_saturation.csv", chi_sr);
@@ -347,7 +373,8 @@ void write_study_outputs(const std::filesystem::path& dir, const std::vector<Stu
         .add("max_peak_deviator_stress_Pa", a.max_peak_strength);
     io::JsonObject fit;
     std::vector<double> used;
-    for (auto i : a.fit.used) used.push_back(tests[i].suction);
+    for (auto i : a.fit.used)
+        used.push_back(tests[i].suction);
     fit.add("ok", a.fit.ok)
         .add("omega", a.fit.ok ? a.fit.omega : nan)
         .add("omega_std_error", a.fit.omega_std_error)
@@ -383,7 +410,8 @@ void write_study_outputs(const std::filesystem::path& dir, const std::vector<Stu
     // JsonObject has no arrays of objects: splice the test list in before the closing brace.
     const auto close = text.rfind('}');
     text = text.substr(0, close);
-    while (!text.empty() && (text.back() == '\n' || text.back() == ' ')) text.pop_back();
+    while (!text.empty() && (text.back() == '\n' || text.back() == ' '))
+        text.pop_back();
     text += ",\n  \"missing_suctions_Pa\": [";
     for (std::size_t i = 0; i < c.missing_suctions.size(); ++i)
         text += (i ? ", " : "") + io::json_number(c.missing_suctions[i]);
@@ -404,25 +432,41 @@ void write_study_outputs(const std::filesystem::path& dir, const std::vector<Stu
         "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n"
         "<title>dempnm study</title>\n<style>body{font-family:sans-serif;max-width:1100px;"
         "margin:2em auto;color:#222}table{border-collapse:collapse;margin:1em 0}"
-        "td,th{border:1px solid #bbb;padding:3px 8px;text-align:right}th{background:#eee}"
+        "td,th{border:1px solid #bbb;padding:3px "
+        "8px;text-align:right}th{background:#eee;text-align:center}"
         "td.l{text-align:left}.yes{color:#070;font-weight:bold}.no{color:#b00;font-weight:bold}"
         "img{max-width:100%;border:1px solid #ddd}pre{background:#f6f6f6;padding:8px;"
         "overflow:auto;max-height:30em;font-size:85%}</style></head><body>\n"
         "<h1>Suction-controlled triaxial study</h1>\n"
         "<p>Coupled DEM + pore-network simulation (dempnm): a specimen, its soil-water retention "
-        "curve and one drained triaxial compression test per suction at a net confining stress of " +
+        "curve and one drained triaxial compression test per suction at a net confining stress "
+        "of " +
         show(a.net_confining_stress / kPa, "%.3g") + " kPa, each from the same specimen.</p>\n";
     h += "<h2>The paper's statements beside ours</h2>\n<table><tr><th>paper</th><th>this study"
          "</th><th>criterion</th><th>verdict</th></tr>\n";
-    for (const auto& v : verdicts(tests, a))
-        h += "<tr><td class=l>" + html_escape(v.paper) + "</td><td class=l>" +
-             html_escape(v.ours) + "</td><td class=l>" + html_escape(v.criterion) +
+    const auto vs = verdicts(tests, a);
+    std::string not_reproduced;
+    int reproduced = 0;
+    for (const auto& v : vs) {
+        h += "<tr><td class=l>" + html_escape(v.paper) + "</td><td class=l>" + html_escape(v.ours) +
+             "</td><td class=l>" + html_escape(v.criterion) +
              "</td><td class=" + (v.reproduced ? "yes>reproduced" : "no>NOT reproduced") +
              "</td></tr>\n";
-    h += "</table>\n";
+        if (v.reproduced)
+            ++reproduced;
+        else
+            not_reproduced += "<li>" + html_escape(v.paper) +
+                              ": not reproduced; this study gives " + html_escape(v.ours) +
+                              ".</li>\n";
+    }
+    h += "</table>\n<p>" + std::to_string(reproduced) + " of " + std::to_string(vs.size()) +
+         " statements reproduced.</p>\n";
+    if (!not_reproduced.empty())
+        h += "<ul class=no>\n" + not_reproduced + "</ul>\n";
     if (!c.missing_suctions.empty()) {
         h += "<p class=no>Tests not finished (left out of every figure):";
-        for (double s : c.missing_suctions) h += " " + show(s / kPa, "%g") + " kPa";
+        for (double s : c.missing_suctions)
+            h += " " + show(s / kPa, "%g") + " kPa";
         h += "</p>\n";
     }
     h += "<h2>Figures</h2>\n";

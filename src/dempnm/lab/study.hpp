@@ -41,6 +41,8 @@ struct StudyTest {
     double confining_stress = 0.0;
     double peak_axial_strain = 0.0, peak_friction_angle_deg = 0.0,
            critical_friction_angle_deg = 0.0, critical_void_ratio = 0.0, max_dilatancy = 0.0;
+    /// Radial capillary stress at the end of consolidation (|σ_cap,r| ≈ χ s; NaN if not given).
+    double consolidation_capillary_radial_stress = 0.0;
     double wall_seconds = 0.0;
     std::int64_t steps = 0;
     std::vector<CurvePoint> curve;
@@ -55,13 +57,13 @@ double test_axial_strain(const std::filesystem::path& dir);
 
 /// What the report says about the study besides the tests.
 struct StudyContext {
-    std::string case_toml;            ///< the resolved case (run.toml)
-    std::string specimen_dir;         ///< the specimen folder used
-    std::string specimen_summary;     ///< its summary.json text
-    double air_entry_suction = 0.0;   ///< s_e [Pa] (tangent construction)
-    double residual_suction = 0.0;    ///< [Pa]
-    std::string swrc_csv;             ///< path of swrc.csv relative to the study folder
-    double fit_min = 0.0, fit_max = 0.0; ///< user range (0: detected)
+    std::string case_toml;                ///< the resolved case (run.toml)
+    std::string specimen_dir;             ///< the specimen folder used
+    std::string specimen_summary;         ///< its summary.json text
+    double air_entry_suction = 0.0;       ///< s_e [Pa] (tangent construction)
+    double residual_suction = 0.0;        ///< [Pa]
+    std::string swrc_csv;                 ///< path of swrc.csv relative to the study folder
+    double fit_min = 0.0, fit_max = 0.0;  ///< user range (0: detected)
     std::vector<double> missing_suctions; ///< planned tests not finished (collect)
 };
 

@@ -36,6 +36,6 @@ awk -v s="$suction" -v out="$out" 'BEGIN {
     printf "{\n  \"suction_Pa\": %.17g,\n  \"confining_stress_Pa\": 10000,\n", s > js
     printf "  \"peak\": {\"deviator_stress_Pa\": %.17g, \"axial_strain\": 0.01, \"friction_angle_deg\": 30, \"contact_radial_stress_Pa\": %.17g},\n", qp, sig + eff >> js
     printf "  \"critical\": {\"deviator_stress_Pa\": %.17g, \"friction_angle_deg\": 27, \"void_ratio\": 0.7, \"contact_radial_stress_Pa\": %.17g},\n", qc, sig + 0.8 * eff >> js
-    printf "  \"consolidation\": {\"void_ratio\": 0.66, \"degree_of_saturation\": %s, \"contact_radial_stress_Pa\": %.17g, \"chi\": null},\n", (s > 0 ? sprintf("%.17g", sr) : "1"), sig + eff >> js
+    printf "  \"consolidation\": {\"void_ratio\": 0.66, \"degree_of_saturation\": %s, \"contact_radial_stress_Pa\": %.17g, \"capillary_radial_stress_Pa\": %.17g, \"chi\": null},\n", (s > 0 ? sprintf("%.17g", sr) : "1"), sig + eff, -eff >> js
     printf "  \"max_dilatancy\": 0.5,\n  \"escaped_particles\": 0,\n  \"steps\": 2000,\n  \"wall_seconds\": 0.01,\n  \"threads\": 1\n}\n" >> js
 }'
