@@ -114,7 +114,7 @@ struct Test {
     bool done = false;
     pid_t pid = -1;
     int rc = 0;
-    double started = 0.0;
+    double started = -1.0, duration = 0.0; ///< in this session [s]
 };
 
 } // namespace
@@ -318,6 +318,7 @@ void run_study(const StudyOptions& o) {
                     continue;
                 t.pid = -1;
                 t.rc = rc;
+                t.duration = stage.seconds() - t.started;
                 --running;
                 ++finished;
                 t.done = rc == 0 && lab::test_complete(t.dir);
@@ -327,15 +328,29 @@ void run_study(const StudyOptions& o) {
             }
             if (g_stop != 0)
                 continue;
-            // Progress: the strain reached by each test to run; the time left from the rate so
-            // far (the consolidation before the shear is not in it: early estimates are low).
-            double work = 0.0;
-            std::size_t k = 0;
+            // Progress: each test to run counts by the strain it has written (triaxial.csv) or,
+            // once a test has finished in this session, by its running time against the mean
+            // duration of the finished ones (the consolidation before the shear writes no strain,
+            // so until then the estimate is low; "left ~?" until anything is known).
+            double work = 0.0, mean = 0.0;
+            std::size_t k = 0, timed = 0;
+            for (const auto& t : tests)
+                if (t.done && t.started >= 0.0) {
+                    mean += t.duration;
+                    ++timed;
+                }
+            if (timed > 0)
+                mean /= static_cast<double>(timed);
+            const double now = stage.seconds();
             for (const auto& t : tests) {
-                if (t.pid >= 0)
-                    work += std::min(1.0, lab::test_axial_strain(t.dir) / strain_target);
-                else if (t.done && t.started > 0.0)
-                    work += 1.0;
+                if (t.pid >= 0) {
+                    double f = std::min(1.0, lab::test_axial_strain(t.dir) / strain_target);
+                    if (mean > 0.0)
+                        f = std::max(f, std::min(0.95, (now - t.started) / mean));
+                    work += f;
+                } else if (t.started >= 0.0) {
+                    work += 1.0; // finished or failed in this session
+                }
                 k += t.done ? 1 : 0;
             }
             char fig[160];
@@ -358,8 +373,16 @@ void run_study(const StudyOptions& o) {
         else
             ctx.missing_suctions.push_back(t.suction);
     }
+    auto failures = [&] {
+        std::string list;
+        for (const auto& f : failed)
+            list += "\n  " + f;
+        return who + ": " + std::to_string(failed.size()) + " test(s) failed" + list;
+    };
+    if (results.empty() && !failed.empty())
+        throw NumericalError(failures());
     if (results.empty())
-        throw InputError("study: no finished test in " + (dir / "tests").string() + ": " +
+        throw InputError(who + ": no finished test in " + (dir / "tests").string() + ": " +
                          std::to_string(tests.size()) + " test(s) not finished" +
                          (o.collect ? " (run the commands of plan.txt first)" : ""));
     const io::JsonValue swrc = io::read_json_file(dir / "swrc" / "summary.json");
@@ -395,13 +418,8 @@ void run_study(const StudyOptions& o) {
                      (dir / "report.html").c_str(),
                      Progress::format_duration(wall.seconds()).c_str());
     }
-    if (!failed.empty()) {
-        std::string list;
-        for (const auto& f : failed)
-            list += "\n  " + f;
-        throw NumericalError("study: " + std::to_string(failed.size()) +
-                             " test(s) failed (the outputs hold the others):" + list);
-    }
+    if (!failed.empty())
+        throw NumericalError(failures() + "\n(the outputs hold the others)");
     if (o.collect && !ctx.missing_suctions.empty())
         throw InputError("study --collect: " + std::to_string(ctx.missing_suctions.size()) +
                          " planned test(s) not finished; the outputs hold the others");

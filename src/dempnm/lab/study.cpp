@@ -195,7 +195,8 @@ StudyTest read_test(const std::filesystem::path& dir, double suction, const std:
     t.suction = suction;
     t.folder = folder;
     const double s = need(j, "suction_Pa", file);
-    if (std::abs(s - suction) > 1e-9 * std::max(1.0, suction))
+    // A dry test (suction_Pa null) stands for s = 0: the same mechanics (contract of issue 10).
+    if (!(std::isnan(s) && suction == 0.0) && std::abs(s - suction) > 1e-9 * std::max(1.0, suction))
         throw InputError(file.string() + ": suction_Pa = " + num(s) + ", expected " + num(suction) +
                          " (a test of another study?)");
     auto& f = t.figures;
@@ -377,8 +378,8 @@ void write_study_outputs(const std::filesystem::path& dir, const std::vector<Stu
         used.push_back(tests[i].suction);
     fit.add("ok", a.fit.ok)
         .add("omega", a.fit.ok ? a.fit.omega : nan)
-        .add("omega_std_error", a.fit.omega_std_error)
-        .add("r2", a.fit.r2)
+        .add("omega_std_error", a.fit.ok ? a.fit.omega_std_error : nan)
+        .add("r2", a.fit.ok ? a.fit.r2 : nan)
         .add("min_suction_Pa", a.fit.min_suction)
         .add("max_suction_Pa", a.fit.max_suction)
         .add("range_detected", a.fit.range_detected)
