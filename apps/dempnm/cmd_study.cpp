@@ -21,6 +21,7 @@
 #include "dempnm/io/packing_csv.hpp"
 #include "dempnm/lab/study.hpp"
 #include "dempnm/lab/swrc.hpp"
+#include "dempnm/lab/triaxial.hpp"
 #include "process.hpp"
 
 #include <algorithm>
@@ -172,10 +173,14 @@ void run_study(const StudyOptions& o) {
     dem::System given;
     if (!o.specimen.empty()) {
         given = check_specimen(o.specimen);
+        lab::TriaxialRun probe; // the strain target against the specimen, its checkpoint
+        probe.specimen_dir = o.specimen;
+        lab::check_triaxial(lab::triaxial_params(tri), probe);
     } else {
         const lab::SpecimenParams sp = lab::specimen_params(prep);
         if (!sp.grading_curve.empty())
             (void)lab::read_grading_curve(sp.grading_curve);
+        (void)lab::triaxial_params(tri);
     }
     const int jobs = o.jobs > 0 ? o.jobs : static_cast<int>(params.integer("study.jobs"));
     const int threads =

@@ -1,44 +1,13 @@
 #include "plot_util.hpp"
 
-#include <cstdio>
-#include <filesystem>
-#include <spawn.h>
-#include <sys/wait.h>
-
-extern char** environ;
+#include "process.hpp"
 
 namespace dempnm::app {
 
+// One spawn path for every plot (process.hpp): the script is found next to an installed
+// executable (share/dempnm/plot) or in the source tree.
 bool run_plot_script(const std::string& script, const std::vector<std::string>& args, bool quiet) {
-    const std::string py = "/usr/bin/python3";
-    const std::filesystem::path path =
-        std::filesystem::path(DEMPNM_SOURCE_DIR) / "tools" / "plot" / script;
-    if (!std::filesystem::exists(py) || !std::filesystem::exists(path)) {
-        if (!quiet)
-            std::fprintf(stderr, "plot: %s or %s missing, no plot\n", py.c_str(),
-                         path.string().c_str());
-        return false;
-    }
-    std::vector<std::string> argv_s = {py, path.string()};
-    argv_s.insert(argv_s.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (auto& a : argv_s)
-        argv.push_back(a.data());
-    argv.push_back(nullptr);
-    pid_t pid = 0;
-    if (posix_spawn(&pid, py.c_str(), nullptr, nullptr, argv.data(), environ) != 0) {
-        if (!quiet)
-            std::fprintf(stderr, "plot: cannot start %s\n", py.c_str());
-        return false;
-    }
-    int status = 0;
-    if (waitpid(pid, &status, 0) != pid || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-        if (!quiet)
-            std::fprintf(stderr, "plot: %s failed (is python3-matplotlib installed?)\n",
-                         script.c_str());
-        return false;
-    }
-    return true;
+    return run_plot("plot", script, args, quiet);
 }
 
 } // namespace dempnm::app

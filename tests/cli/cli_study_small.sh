@@ -10,14 +10,11 @@ HERE=$(dirname "$(realpath "$0")")
 source "$HERE/lib/common.bash" "$@"
 cd "$WORK" || exit 1
 
-TRI_SETS=()
-if "$DEMPNM" print-defaults triaxial >/dev/null 2>&1; then
-    TRI_SETS=(--set triaxial.axial_strain_target=0.01)
-else
-    export DEMPNM_STUDY_TRIAXIAL="$HERE/lib/fake_triaxial.sh"
-    echo "note: no 'dempnm triaxial' in this build; the tests use $DEMPNM_STUDY_TRIAXIAL"
-fi
-SETS=(--set 'study.suctions=0,40e3' --set study.plots=false "${TRI_SETS[@]}")
+# The real `dempnm triaxial` when this build runs it at a suction (the water coupling wired into
+# the triaxial test), else the stand-in; decided after the specimen is prepared (below).
+TRI_SETS=(--set triaxial.axial_strain_target=0.01 --set triaxial.inertial_number=1e-2
+    --set triaxial.critical_window=0.005 --set triaxial.checkpoint_strain_interval=0.005
+    --set triaxial.output_strain_interval=0.002)
 
 # The whole case prints and reads back.
 run print-defaults study
@@ -42,6 +39,14 @@ expect_ok "run --set" run --set specimen.particles=500 --set swrc.path.imbibitio
 # A small specimen, prepared once.
 expect_ok "prepare a small specimen" prepare --particles 300 --threads 1 --quiet --out spec \
     --set compression.target_void_ratio=0 --set compression.final_unbalanced_force_ratio=1e-2
+
+if "$DEMPNM" triaxial --specimen spec --suction 40e3 --check >/dev/null 2>&1; then
+    echo "note: the tests run with 'dempnm triaxial'"
+else
+    export DEMPNM_STUDY_TRIAXIAL="$HERE/lib/fake_triaxial.sh"
+    echo "note: 'dempnm triaxial --suction' does not run in this build; the tests use $DEMPNM_STUDY_TRIAXIAL"
+fi
+SETS=(--set 'study.suctions=0,40e3' --set study.plots=false "${TRI_SETS[@]}")
 
 # Bad input: an error before any work (no study folder created).
 expect_error "negative suction" "study.suctions" "-10000" \
