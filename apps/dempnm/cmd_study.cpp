@@ -394,6 +394,8 @@ void run_study(const StudyOptions& o) {
     ctx.air_entry_suction = swrc.number_at("drying.air_entry_suction_Pa");
     ctx.residual_suction = swrc.number_at("drying.residual_suction_Pa");
     ctx.case_toml = read_text(dir / "run.toml");
+    if (override_exe && *override_exe)
+        ctx.stand_in = override_exe;
     ctx.specimen_dir = specimen_dir.string();
     ctx.specimen_summary = read_text(specimen_dir / "summary.json");
     ctx.fit_min = params.number("study.fit_min_suction");

@@ -363,6 +363,7 @@ void write_study_outputs(const std::filesystem::path& dir, const std::vector<Stu
     // summary.json: stable names.
     io::JsonObject j;
     j.add("command", "study")
+        .add("triaxial_stand_in", c.stand_in)
         .add("specimen", c.specimen_dir)
         .add("net_confining_stress_Pa", a.net_confining_stress)
         .add("air_entry_suction_Pa", s_e)
@@ -443,6 +444,10 @@ void write_study_outputs(const std::filesystem::path& dir, const std::vector<Stu
         "curve and one drained triaxial compression test per suction at a net confining stress "
         "of " +
         show(a.net_confining_stress / kPa, "%.3g") + " kPa, each from the same specimen.</p>\n";
+    if (!c.stand_in.empty())
+        h += "<p class=no>The tests of this study were run by a stand-in for dempnm triaxial (" +
+             html_escape(c.stand_in) +
+             "), not by the DEM: its numbers say nothing about the soil.</p>\n";
     h += "<h2>The paper's statements beside ours</h2>\n<table><tr><th>paper</th><th>this study"
          "</th><th>criterion</th><th>verdict</th></tr>\n";
     const auto vs = verdicts(tests, a);

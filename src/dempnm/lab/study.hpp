@@ -65,6 +65,7 @@ struct StudyContext {
     std::string swrc_csv;                 ///< path of swrc.csv relative to the study folder
     double fit_min = 0.0, fit_max = 0.0;  ///< user range (0: detected)
     std::vector<double> missing_suctions; ///< planned tests not finished (collect)
+    std::string stand_in; ///< the executable that replaced `dempnm triaxial` (empty: none)
 };
 
 /// Write summary.json, tables/*.csv and report.html into `dir` (atomically). Nothing in them
