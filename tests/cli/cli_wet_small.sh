@@ -1,0 +1,61 @@
+#!/usr/bin/env bash
+# `dempnm wet` end to end on a 300-sphere dense specimen at s = 30 kPa: the stable summary names,
+# χ from the contact stress equal to χ from the capillary stress, boundary = contact + capillary;
+# `dempnm triaxial --suction` runs a short wetted shear with capillary stress in its CSV; bad input
+# (a negative suction, a folder without a specimen checkpoint) is refused with a clear error and
+# leaves no run folder.
+source "$(dirname "$0")/lib/common.bash" "$@"
+cd "$WORK" || exit 1
+
+printf '[compression]\ntarget_void_ratio = 0.0\n' >dense.toml
+run prepare dense.toml --particles 300 --out spec --quiet --threads 1
+[[ $RC -eq 0 ]] || { fail "prepare: exit $RC"$'\n'"$OUT"; finish; }
+
+expect_error "negative suction" "wetting.suction" -- wet --specimen spec --suction -5 --out bad1
+[[ -e bad1 || -e bad1.partial ]] && fail "negative suction: a run folder was created"
+mkdir -p empty
+expect_error "no checkpoint" "specimen.checkpoint" -- wet --specimen empty --suction 1e4 --out bad2
+[[ -e bad2 || -e bad2.partial ]] && fail "no checkpoint: a run folder was created"
+expect_ok "wet --check" wet --specimen spec --suction 3e4 --check
+
+expect_ok "wet 30 kPa" wet --specimen spec --suction 3e4 --out w30 --threads 1 --quiet
+[[ -e w30.partial ]] && fail "w30.partial left behind"
+/usr/bin/python3 - w30 <<'PY' || fail "wet summary checks"
+import json, sys
+j = json.load(open(sys.argv[1] + "/summary.json"))
+for k in ["suction_Pa", "degree_of_saturation", "chi", "void_ratio", "unbalanced_force_ratio",
+          "boundary_stress_Pa", "contact_stress_Pa", "capillary_stress_Pa"]:
+    assert k in j, k
+assert j["suction_Pa"] == 3e4
+assert 0.0 < j["degree_of_saturation"] < 1.0, j["degree_of_saturation"]
+assert abs(j["chi"] - j["chi_from_capillary_stress"]) < 0.01 * abs(j["chi"]), j
+for a in range(3):
+    b = j["boundary_stress_Pa"][a][a]
+    s = j["contact_stress_Pa"][a][a] + j["capillary_stress_Pa"][a][a]
+    assert abs(s - b) < 0.01 * abs(b), (a, b, s)
+PY
+for f in curves/wetting.csv wetted.checkpoint pores.vtu particles.pvd contacts.pvd; do
+    [[ -s w30/$f ]] || fail "w30/$f missing"
+done
+
+cat >tx.toml <<'TOML'
+[triaxial]
+axial_strain_target = 0.005
+inertial_number = 1e-2
+critical_window = 0.002
+output_strain_interval = 0.001
+checkpoint_strain_interval = 0.003
+consolidation_max_steps = 6000
+unbalanced_force_ratio = 0.05
+TOML
+expect_ok "triaxial at 30 kPa" triaxial tx.toml --specimen spec --suction 3e4 --out t30 --threads 1 --quiet
+/usr/bin/python3 - t30 <<'PY' || fail "wetted triaxial checks"
+import csv, json, sys
+j = json.load(open(sys.argv[1] + "/summary.json"))
+assert j["suction_Pa"] == 3e4
+c = j["consolidation"]
+assert 0.0 < c["degree_of_saturation"] < 1.0 and c["chi"] is not None and c["chi"] > 0, c
+rows = list(csv.DictReader(open(sys.argv[1] + "/triaxial.csv")))
+assert rows and all(float(r["capillary_radial_stress_Pa"]) < 0 for r in rows), "capillary part"
+PY
+finish
