@@ -86,6 +86,19 @@ PreparedSpecimen prepare_in_folder(const ParamSet& params, const std::filesystem
     const bool e_ok = sp.target_void_ratio <= 0.0 ||
                       std::abs(m.void_ratio - sp.target_void_ratio) <= sp.void_ratio_tolerance;
     io::JsonObject grading;
+    if (sp.grading_curve.empty())
+        grading.add("distribution", sp.grading)
+            .add("distribution_note",
+                 sp.grading == "uniform_by_number"
+                     ? "diameters uniform by number on [d_min, d_max]: the paper gives only the "
+                       "range (Liu et al. 2020), and equal likelihood of every diameter is the "
+                       "reading that adds nothing to it; by mass, percent passing = "
+                       "(d^4 - d_min^4)/(d_max^4 - d_min^4)"
+                     : "chosen in the case (specimen.grading)")
+            .add("d_min_target_m", sp.d_min)
+            .add("d_max_target_m", sp.d_max);
+    else
+        grading.add("distribution", "curve_by_mass").add("curve_file", sp.grading_curve);
     grading.add("d10_m", rep.grading.d10)
         .add("d30_m", rep.grading.d30)
         .add("d50_m", rep.grading.d50)
@@ -99,6 +112,36 @@ PreparedSpecimen prepare_in_folder(const ParamSet& params, const std::filesystem
         ladder_mu.push_back(mu);
         ladder_e.push_back(e);
     }
+    const lab::Homogeneity& h = rep.homogeneity;
+    io::JsonObject homogeneity;
+    homogeneity.add("boundary_layer_m", h.boundary_layer)
+        .add("core_void_ratio", h.core_void_ratio)
+        .add("slab_bottom_m", h.slab_bottom)
+        .add("slab_top_m", h.slab_top)
+        .add("slab_void_ratio", h.slab_void_ratio)
+        .add("slab_spheres", h.slab_spheres)
+        .add("max_slab_deviation", h.max_slab_deviation)
+        .add("ring_inner_m", h.ring_inner)
+        .add("ring_outer_m", h.ring_outer)
+        .add("ring_void_ratio", h.ring_void_ratio)
+        .add("ring_spheres", h.ring_spheres)
+        .add("max_ring_deviation", h.max_ring_deviation)
+        .add("fabric_xx", h.fabric(0, 0))
+        .add("fabric_yy", h.fabric(1, 1))
+        .add("fabric_zz", h.fabric(2, 2))
+        .add("fabric_contacts", h.fabric_contacts)
+        .add("fabric_anisotropy", h.fabric_anisotropy)
+        .add("fabric_anisotropy_isotropic_noise", h.fabric_noise)
+        .add("fabric_vertical_excess", h.fabric_vertical_excess);
+    const lab::SpecimenMeasures& b = rep.before_restore;
+    io::JsonObject restore;
+    restore.add("steps", rep.restore_steps)
+        .add("void_ratio_before", b.void_ratio)
+        .add("void_ratio_after", m.void_ratio)
+        .add("coordination_before", b.coordination)
+        .add("coordination_after", m.coordination)
+        .add("mechanical_coordination_before", b.mechanical_coordination)
+        .add("mechanical_coordination_after", m.mechanical_coordination);
     io::JsonObject j;
     j.add("particles", sys.particles.size())
         .add("mould", sp.mould)
@@ -117,11 +160,16 @@ PreparedSpecimen prepare_in_folder(const ParamSet& params, const std::filesystem
         .add("grading", grading)
         .add("settling_gravity_m_s2", rep.gravity)
         .add("settled_void_ratio", rep.settled_void_ratio)
+        .add("settling_gravity_stress_ratio", sp.gravity_stress_ratio)
         .add("settled_bottom_load_ratio", rep.settled_bottom_load_ratio)
+        .add("settled_unbalanced_force_ratio", rep.settled_unbalanced_force_ratio)
+        .add("settle_fall_time_s", rep.settle_fall_time)
         .add("loosest_void_ratio", rep.loosest_void_ratio)
         .add("compression_friction", rep.compression_friction)
         .add("friction_ladder_mu", ladder_mu)
         .add("friction_ladder_void_ratio", ladder_e)
+        .add("stiffness_restore", restore)
+        .add("homogeneity", homogeneity)
         .add("final_friction", sys.contact.friction)
         .add("seed", params.integer("specimen.seed"))
         .add("threads", threads)

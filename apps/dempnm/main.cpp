@@ -4,9 +4,32 @@
 #include "dempnm/core/error.hpp"
 
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
+#include <unistd.h>
+
+namespace {
+
+/// Waiting OpenMP threads yield their core (issue 8). By default libgomp spins ~300,000 times
+/// before it sleeps at a barrier; dempnm meets a barrier every timestep, so on a machine where
+/// another program runs, a spinning thread takes the core from the thread it waits for, and
+/// `--threads` = cores ran at half speed. A passive wait costs little when the machine is idle
+/// (docs/architecture.md, "Threads on a busy machine"). libgomp reads its environment when it is
+/// loaded, before main, so the choice is made by starting again with the variable set; a
+/// user's own OMP_WAIT_POLICY or GOMP_SPINCOUNT is left alone.
+void make_waiting_threads_yield(char** argv) {
+    if (std::getenv("OMP_WAIT_POLICY") != nullptr || std::getenv("GOMP_SPINCOUNT") != nullptr)
+        return;
+    if (setenv("OMP_WAIT_POLICY", "passive", 1) != 0)
+        return;
+    execv("/proc/self/exe", argv);
+    // Only on failure (no /proc): carry on with the default policy.
+}
+
+} // namespace
 
 int main(int argc, char** argv) {
+    make_waiting_threads_yield(argv);
     CLI::App app{"dempnm: coupled DEM and pore-network simulation of unsaturated granular soils"};
     app.require_subcommand(1);
     app.set_version_flag("--version", "dempnm 0.1.0");

@@ -90,14 +90,61 @@ TEST(Preparation, PaperSpecimenReachesItsTargets) {
     EXPECT_EQ(r.loosest_void_ratio, r.friction_ladder.front().second);
     EXPECT_GE(r.loosest_void_ratio, m.void_ratio - 0.01);
     EXPECT_LE(r.compression_friction, r.friction_ladder.front().first);
-    // Settling loads the bottom platen with a good part of the specimen's weight (settling ends
-    // after one or two damped fall times, before the deposit has come to rest: 0.44–0.54 over
-    // seeds 1 and 2 with either pair kernel); the settled deposit is looser than the compressed
-    // specimen.
+    // Settling ends at rest (issue 8): the bottom platen carries the weight within the load
+    // tolerance (the mould is frictionless, so at rest it carries all of it) and the
+    // unbalanced-force ratio is below its limit; the gravity's self-weight stress at the bottom
+    // is a tenth of the target. The settled deposit is looser than the compressed specimen.
     EXPECT_GT(r.gravity, 0.0);
-    EXPECT_GT(r.settled_bottom_load_ratio, 0.3);
-    EXPECT_LT(r.settled_bottom_load_ratio, 1.2);
+    EXPECT_NEAR(r.settled_bottom_load_ratio, 1.0, p.settle_load_tolerance);
+    EXPECT_LT(r.settled_unbalanced_force_ratio, p.settle_unbalanced_force_ratio);
+    EXPECT_EQ(p.gravity_stress_ratio, 0.1);
     EXPECT_GT(r.settled_void_ratio, m.void_ratio);
+
+    // The true stiffness is restored by doubling (7 levels from 1 %), at the final friction, and
+    // the specimen survives it: the void ratio moves by the elastic swelling only (Δe ≈ 0.002,
+    // well inside the void-ratio tolerance) and the packing stays jammed, its mechanical
+    // coordination above the isostatic bound of a frictional packing (D + 1 = 4). (It falls from
+    // the nearly frictionless compression's ~5.5 towards that bound: at friction 0.5 fewer
+    // contacts carry the load, and the overlaps shrink a hundredfold.)
+    EXPECT_EQ(r.restore_steps, 7 * 500);
+    EXPECT_NEAR(m.void_ratio, r.before_restore.void_ratio, p.void_ratio_tolerance);
+    EXPECT_GT(r.before_restore.mechanical_coordination, m.mechanical_coordination);
+    EXPECT_GT(m.mechanical_coordination, 4.0);
+
+    // Homogeneity (issue 8). The core (less one d_max at every wall, where the walls order the
+    // spheres into looser layers) is denser than the whole specimen. Each slab and ring lies
+    // within three standard deviations of the core's void ratio, the deviation being that of a
+    // window holding N spheres placed at random (Poisson): sd(Vs)/Vs = sqrt(E[v²]/E[v]² / N), so
+    // sd(e) = (1 + e) sqrt(E[v²]/E[v]² / N). A random packing of hard spheres fluctuates far less
+    // than Poisson placement, so a homogeneous specimen cannot fail this; layering from the
+    // settling (a denser bottom) or a loose top beyond the statistical scatter would.
+    const Homogeneity& h = r.homogeneity;
+    EXPECT_EQ(h.boundary_layer, r.grading.d_max);
+    EXPECT_LT(h.core_void_ratio, m.void_ratio);
+    EXPECT_GT(h.core_void_ratio, 0.4);
+    ASSERT_GE(h.slab_void_ratio.size(), 2u);
+    ASSERT_GE(h.ring_void_ratio.size(), 2u);
+    // E[v²]/E[v]² = E[d⁶]/E[d³]² for d uniform on [a, b].
+    const double a = p.d_min, b = p.d_max;
+    const double ed3 = (std::pow(b, 4) - std::pow(a, 4)) / (4 * (b - a));
+    const double ed6 = (std::pow(b, 7) - std::pow(a, 7)) / (7 * (b - a));
+    const double spread = ed6 / (ed3 * ed3);
+    auto poisson_sd = [&](double n) { return (1.0 + h.core_void_ratio) * std::sqrt(spread / n); };
+    double max_dev = 0.0;
+    for (std::size_t k = 0; k < h.slab_void_ratio.size(); ++k) {
+        EXPECT_NEAR(h.slab_void_ratio[k], h.core_void_ratio, 3.0 * poisson_sd(h.slab_spheres[k]))
+            << "slab " << k;
+        max_dev = std::max(max_dev, std::abs(h.slab_void_ratio[k] - h.core_void_ratio));
+    }
+    EXPECT_DOUBLE_EQ(h.max_slab_deviation, max_dev);
+    for (std::size_t k = 0; k < h.ring_void_ratio.size(); ++k)
+        EXPECT_NEAR(h.ring_void_ratio[k], h.core_void_ratio, 3.0 * poisson_sd(h.ring_spheres[k]))
+            << "ring " << k;
+    // Fabric: a unit-trace tensor of the particle contacts.
+    EXPECT_NEAR(h.fabric.trace(), 1.0, 1e-12);
+    EXPECT_GT(h.fabric_contacts, s.particles.size()); // Z > 2
+    EXPECT_GE(h.fabric_anisotropy, 0.0);
+    EXPECT_LT(h.fabric_anisotropy, 1.0);
 
     // Every sphere inside the mould: centre within the radius (the sphere itself may overlap the
     // wall by its contact overlap only) and between the platens.
@@ -154,6 +201,7 @@ SpecimenParams small_params(std::int64_t particles) {
     p.stress_tolerance = 8e3;
     p.final_unbalanced_force_ratio = 2e-2;
     p.settle_unbalanced_force_ratio = 5.0;
+    p.settle_load_tolerance = 1.0; // quick: settling ends after one fall time
     return p;
 }
 

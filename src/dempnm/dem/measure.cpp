@@ -15,7 +15,92 @@ double volume_below(double r, double t) {
     return pi * h * h * (3.0 * r - h) / 3.0;
 }
 
+/// Area of the intersection of a disc of radius a with a disc of radius R whose centres are d apart.
+double disc_overlap_area(double a, double R, double d) {
+    if (a <= 0.0 || R <= 0.0 || d >= a + R) return 0.0;
+    if (d + a <= R) return pi * a * a;
+    if (d + R <= a) return pi * R * R;
+    const double ca = std::clamp((d * d + a * a - R * R) / (2.0 * d * a), -1.0, 1.0);
+    const double cr = std::clamp((d * d + R * R - a * a) / (2.0 * d * R), -1.0, 1.0);
+    const double k = (-d + a + R) * (d + a - R) * (d - a + R) * (d + a + R);
+    return a * a * std::acos(ca) + R * R * std::acos(cr) - 0.5 * std::sqrt(std::max(k, 0.0));
+}
+
+/// 16-point Gauss–Legendre nodes and weights on [−1, 1] (positive half).
+constexpr double gl_x[8] = {0.0950125098376374, 0.2816035507792589, 0.4580167776572274,
+                            0.6178762444026438, 0.7554044083550030, 0.8656312023878318,
+                            0.9445750230732326, 0.9894009349916499};
+constexpr double gl_w[8] = {0.1894506104550685, 0.1826034150449236, 0.1691565193950025,
+                            0.1495959888165767, 0.1246289712555339, 0.0951585116824928,
+                            0.0622535239386479, 0.0271524594117541};
+
 } // namespace
+
+double sphere_volume_in_cylinder(const Vec3& c, double r, double cx, double cy, double R,
+                                 double lo, double hi) {
+    const double z0 = c.z();
+    const double a = std::max(lo, z0 - r), b = std::min(hi, z0 + r);
+    if (!(b > a) || !(R > 0.0)) return 0.0;
+    const double d = std::hypot(c.x() - cx, c.y() - cy);
+    if (d - r >= R) return 0.0;
+    if (d + r <= R) // wholly inside the radius: the slab cut is exact
+        return 4.0 / 3.0 * pi * r * r * r - volume_below(r, z0 - lo) - volume_below(r, hi - z0);
+    // Section radius s(u) = sqrt(r² − u²), u = z − z0; the area is not smooth where the section
+    // circle touches the cylinder from inside (s = |R − d|) or encloses it (s = R + d).
+    double cuts[6] = {a, b, 0, 0, 0, 0};
+    int nc = 2;
+    for (const double t : {std::abs(R - d), R + d})
+        if (t < r) {
+            const double u = std::sqrt(r * r - t * t);
+            for (const double z : {z0 - u, z0 + u})
+                if (z > a && z < b) cuts[nc++] = z;
+        }
+    for (int i = 1; i < nc; ++i) // insertion sort of at most 6 values
+        for (int j = i; j > 0 && cuts[j] < cuts[j - 1]; --j) std::swap(cuts[j], cuts[j - 1]);
+    double v = 0.0;
+    for (int k = 0; k + 1 < nc; ++k) {
+        const double mid = 0.5 * (cuts[k] + cuts[k + 1]), half = 0.5 * (cuts[k + 1] - cuts[k]);
+        if (!(half > 0.0)) continue;
+        double sum = 0.0;
+        for (int q = 0; q < 8; ++q)
+            for (const double sgn : {-1.0, 1.0}) {
+                const double u = mid + sgn * half * gl_x[q] - z0;
+                sum += gl_w[q] * disc_overlap_area(std::sqrt(std::max(r * r - u * u, 0.0)), R, d);
+            }
+        v += half * sum;
+    }
+    return v;
+}
+
+double solid_volume_in_ring(const System& s, double cx, double cy, double r_in, double r_out,
+                            double lo, double hi) {
+    double v = 0.0;
+    for (std::size_t p = 0; p < s.particles.size(); ++p) {
+        const Vec3& x = s.particles.position[p];
+        const double r = s.particles.radius[p];
+        v += sphere_volume_in_cylinder(x, r, cx, cy, r_out, lo, hi);
+        if (r_in > 0.0) v -= sphere_volume_in_cylinder(x, r, cx, cy, r_in, lo, hi);
+    }
+    return v;
+}
+
+Mat3 fabric_tensor(const System& s, std::size_t* contacts) {
+    Mat3 f = Mat3::Zero();
+    std::size_t n = 0;
+    for (std::size_t k = 0; k < s.pairs.size(); ++k) {
+        if (!(s.pairs.overlap[k] > 0.0)) continue;
+        const Vec3 l = s.particles.position[static_cast<std::size_t>(s.pairs.j[k])] -
+                       s.particles.position[static_cast<std::size_t>(s.pairs.i[k])];
+        const double len = l.norm();
+        if (!(len > 0.0)) continue;
+        const Vec3 u = l / len;
+        f += u * u.transpose();
+        ++n;
+    }
+    if (n > 0) f /= static_cast<double>(n);
+    if (contacts) *contacts = n;
+    return f;
+}
 
 Mat3 love_weber_stress(const System& s, double volume, bool include_walls) {
     Mat3 sigma = Mat3::Zero();

@@ -36,6 +36,22 @@ double solid_volume_in_slab(const System& s, const Vec3& axis, double lo, double
 /// sphere with two faces, which cannot occur for spheres smaller than the box, are not corrected).
 double solid_volume_in_box(const System& s, const Vec3& lo, const Vec3& hi);
 
+/// Volume of one sphere (centre c, radius r) inside the coaxial region lo ≤ z ≤ hi, ρ ≤ R of a
+/// cylinder whose axis is parallel to z through (cx, cy) [m³]. Exact (caps) for a sphere wholly
+/// inside or outside the radius; otherwise the integral over z of the disc–disc intersection
+/// areas, split where the section circle touches the cylinder and taken by 16-point
+/// Gauss–Legendre on each piece (relative error below ~1e-7 of the sphere's volume).
+double sphere_volume_in_cylinder(const Vec3& c, double r, double cx, double cy, double R,
+                                 double lo, double hi);
+
+/// Σ of sphere_volume_in_cylinder over the spheres, in the ring r_in ≤ ρ ≤ r_out [m³].
+double solid_volume_in_ring(const System& s, double cx, double cy, double r_in, double r_out,
+                            double lo, double hi);
+
+/// Contact-normal fabric tensor F = (1/N_c) Σ_c n n over the particle–particle contacts (walls
+/// excluded); tr F = 1, F = I/3 for isotropic normals. `contacts` receives N_c.
+Mat3 fabric_tensor(const System& s, std::size_t* contacts = nullptr);
+
 /// Total momentum Σ m_inertial v [kg m/s].
 Vec3 total_momentum(const System& s);
 

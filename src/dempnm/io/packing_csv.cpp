@@ -34,7 +34,10 @@ std::vector<std::string> split(const std::string& line) {
 Packing read_packing_csv(const std::filesystem::path& path) {
     std::ifstream in(path);
     if (!in) throw InputError(path.string() + ": cannot open packing file");
-    const std::string where = path.string();
+    return read_packing_csv(in, path.string());
+}
+
+Packing read_packing_csv(std::istream& in, const std::string& where) {
     std::string line;
     std::size_t line_no = 0;
     // Header: the first non-blank line.

@@ -4,6 +4,7 @@
 #include "dempnm/core/types.hpp"
 
 #include <filesystem>
+#include <istream>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,8 @@ struct Packing {
 /// Read a packing; throws InputError("file:line: ...") on a wrong header, a malformed line, a
 /// non-finite coordinate or a non-positive/non-finite radius, or an empty file.
 Packing read_packing_csv(const std::filesystem::path& path);
+/// Same, from a stream; `where` stands for the file name in messages.
+Packing read_packing_csv(std::istream& in, const std::string& where);
 
 /// Write a packing atomically with the shortest digits that read back bit for bit. Throws
 /// std::invalid_argument if the column sizes disagree.

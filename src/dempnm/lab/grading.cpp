@@ -14,6 +14,47 @@ std::vector<double> sample_uniform_diameters(std::size_t n, double d_min, double
     return d;
 }
 
+RangeGrading range_grading(const std::string& name) {
+    if (name == "uniform_by_number") return RangeGrading::uniform_by_number;
+    if (name == "uniform_by_mass") return RangeGrading::uniform_by_mass;
+    if (name == "log_uniform_by_mass") return RangeGrading::log_uniform_by_mass;
+    throw InputError("specimen.grading = '" + name +
+                     "', expected uniform_by_number, uniform_by_mass or log_uniform_by_mass");
+}
+
+std::string range_grading_name(RangeGrading g) {
+    switch (g) {
+    case RangeGrading::uniform_by_number: return "uniform_by_number";
+    case RangeGrading::uniform_by_mass: return "uniform_by_mass";
+    case RangeGrading::log_uniform_by_mass: return "log_uniform_by_mass";
+    }
+    return "?";
+}
+
+std::vector<double> sample_range_grading(std::size_t n, RangeGrading g, double a, double b,
+                                         Rng& rng) {
+    if (g == RangeGrading::uniform_by_number || a == b) return sample_uniform_diameters(n, a, b, rng);
+    // Number density ∝ mass density / d³: ∝ d⁻³ (uniform by mass) or d⁻⁴ (log-uniform by
+    // mass); the number CDF (a^-k − d^-k)/(a^-k − b^-k), k = 2 or 3, inverts in closed form.
+    const double k = g == RangeGrading::uniform_by_mass ? 2.0 : 3.0;
+    const double ak = std::pow(a, -k), bk = std::pow(b, -k);
+    std::vector<double> d(n);
+    for (auto& x : d) x = std::clamp(std::pow(ak - rng.uniform() * (ak - bk), -1.0 / k), a, b);
+    return d;
+}
+
+double range_grading_passing(RangeGrading g, double a, double b, double d) {
+    if (d <= a) return 0.0;
+    if (d >= b) return 100.0;
+    switch (g) {
+    case RangeGrading::uniform_by_number:
+        return 100.0 * (std::pow(d, 4) - std::pow(a, 4)) / (std::pow(b, 4) - std::pow(a, 4));
+    case RangeGrading::uniform_by_mass: return 100.0 * (d - a) / (b - a);
+    case RangeGrading::log_uniform_by_mass: return 100.0 * std::log(d / a) / std::log(b / a);
+    }
+    return 0.0;
+}
+
 std::vector<double> sample_grading_curve(std::size_t n, const std::vector<GradingPoint>& curve,
                                          Rng& rng) {
     if (curve.size() < 2) throw InputError("grading curve: needs at least two points");

@@ -18,10 +18,15 @@ using dem::System;
 std::vector<ParamSpec> specimen_schema() {
     return {
         integer_param("specimen.particles", 20258, 10, 10000000, "number of spheres"),
-        number_param("specimen.d_min", "m", 11.7e-6, 1e-9, 10.0, "smallest diameter (uniform grading)"),
-        number_param("specimen.d_max", "m", 34.5e-6, 1e-9, 10.0, "largest diameter (uniform grading)"),
+        number_param("specimen.d_min", "m", 11.7e-6, 1e-9, 10.0, "smallest diameter (grading range)"),
+        number_param("specimen.d_max", "m", 34.5e-6, 1e-9, 10.0, "largest diameter (grading range)"),
+        text_param("specimen.grading", "uniform_by_number",
+                   {"uniform_by_number", "uniform_by_mass", "log_uniform_by_mass"},
+                   "distribution on [d_min, d_max]: uniform by number (the paper), percent "
+                   "passing by mass linear in d, or linear in log d"),
         text_param("specimen.grading_curve", "", {},
-                   "CSV grading curve 'diameter_m,percent_passing' (by mass); empty = uniform"),
+                   "CSV grading curve 'diameter_m,percent_passing' (by mass); empty = "
+                   "specimen.grading on [d_min, d_max]"),
         text_param("specimen.mould", "cylinder", {"cylinder", "box"},
                    "cylindrical mould or cuboid box with six walls"),
         number_param("specimen.aspect_ratio", "-", 2.0, 0.2, 10.0,
@@ -29,11 +34,17 @@ std::vector<ParamSpec> specimen_schema() {
         number_param("specimen.loose_solid_fraction", "-", 0.40, 0.05, 0.45,
                      "solid fraction of the generated loose cloud"),
         integer_param("specimen.seed", 1, 0, 9007199254740991, "random seed"),
-        number_param("settling.gravity_stress_ratio", "-", 4.0, 0.0, 100.0,
+        number_param("settling.gravity_stress_ratio", "-", 0.1, 1e-3, 100.0,
                      "scaled settling gravity: self-weight stress at the bottom / target stress "
                      "(real gravity is negligible at 10 um)"),
-        number_param("settling.unbalanced_force_ratio", "-", 0.5, 1e-6, 10.0,
-                     "settling ends below this unbalanced-force ratio"),
+        number_param("settling.unbalanced_force_ratio", "-", 0.01, 1e-6, 10.0,
+                     "settling ends below this unbalanced-force ratio (and with the weight "
+                     "carried)"),
+        number_param("settling.load_tolerance", "-", 0.03, 1e-4, 1.0,
+                     "settling ends with the bottom platen carrying the weight within this "
+                     "fraction (frictionless mould)"),
+        number_param("settling.max_fall_times", "-", 50.0, 1.0, 1e6,
+                     "settling fails without equilibrium after this many damped fall times"),
         number_param("compression.target_stress", "Pa", 80e3, 1.0, 1e9,
                      "isotropic stress (top platen and mould)"),
         number_param("compression.target_void_ratio", "-", 0.66, 0.0, 5.0,
@@ -65,6 +76,8 @@ SpecimenParams specimen_params(const ParamSet& p) {
     if (s.d_min > s.d_max)
         throw InputError("specimen.d_min = " + std::to_string(s.d_min) +
                          " is larger than specimen.d_max = " + std::to_string(s.d_max));
+    s.grading = p.text("specimen.grading");
+    (void)range_grading(s.grading);
     s.grading_curve = p.text("specimen.grading_curve");
     s.mould = p.text("specimen.mould");
     s.aspect_ratio = p.number("specimen.aspect_ratio");
@@ -72,6 +85,8 @@ SpecimenParams specimen_params(const ParamSet& p) {
     s.seed = static_cast<std::uint64_t>(p.integer("specimen.seed"));
     s.gravity_stress_ratio = p.number("settling.gravity_stress_ratio");
     s.settle_unbalanced_force_ratio = p.number("settling.unbalanced_force_ratio");
+    s.settle_load_tolerance = p.number("settling.load_tolerance");
+    s.settle_max_fall_times = p.number("settling.max_fall_times");
     s.target_stress = p.number("compression.target_stress");
     s.target_void_ratio = p.number("compression.target_void_ratio");
     s.void_ratio_tolerance = p.number("compression.void_ratio_tolerance");
@@ -165,6 +180,14 @@ SpecimenMeasures SpecimenGeometry::measure(const System& s) const {
 namespace {
 
 constexpr std::int64_t chunk = 500;
+/// Progress estimate (issue 8): settling is expected to last about this many damped fall times
+/// (6.2 at 2,000 spheres), a compression rung about 20,000 steps × (N/2000)^(1/3) (the servo
+/// equilibration scales with the specimen's height in particle diameters; 18,000 measured at
+/// 2,000 spheres) until rungs have run (then their mean), the compression the whole friction
+/// ladder (the paper's e = 0.66 is reached near its end, after bisections), and the relaxation
+/// two rungs' worth (it runs at the true stiffness, with a 10 × smaller timestep).
+constexpr double settle_expected_fall_times = 6.5;
+constexpr double relax_rungs = 2.0;
 
 dem::PlaneWall plane(const std::string& name, const Vec3& point, const Vec3& normal) {
     dem::PlaneWall w;
@@ -186,17 +209,15 @@ class Preparation {
         generate();
         const double modulus = s_.contact.youngs_modulus;
         const double wall_kn = s_.wall_contact.normal_stiffness;
-        s_.contact.youngs_modulus = modulus * p_.stiffness_scale;
-        s_.wall_contact.normal_stiffness = wall_kn * p_.stiffness_scale;
-        s_.list_valid = false;
+        modulus_ = modulus;
+        wall_kn_ = wall_kn;
+        set_stiffness(settle_stiffness_scale());
         settle();
         compress();
-        s_.contact.youngs_modulus = modulus;
-        s_.wall_contact.normal_stiffness = wall_kn;
-        s_.list_valid = false; // the pair stiffnesses are cached in the list
-        s_.dt = 0.0;
+        restore_stiffness();
         relax();
         report_.final = geo_.measure(s_);
+        report_.homogeneity = measure_homogeneity(s_);
         report_.steps = s_.step_count;
         report_.seconds = timer.seconds();
         return report_;
@@ -206,9 +227,10 @@ class Preparation {
     void generate() {
         Rng rng(p_.seed);
         const auto n = static_cast<std::size_t>(p_.particles);
-        std::vector<double> d = p_.grading_curve.empty()
-                                    ? sample_uniform_diameters(n, p_.d_min, p_.d_max, rng)
-                                    : sample_grading_curve(n, read_grading_curve(p_.grading_curve), rng);
+        std::vector<double> d =
+            p_.grading_curve.empty()
+                ? sample_range_grading(n, range_grading(p_.grading), p_.d_min, p_.d_max, rng)
+                : sample_grading_curve(n, read_grading_curve(p_.grading_curve), rng);
         report_.grading = grading_figures(d);
         std::vector<double> r(n);
         double vs = 0.0;
@@ -255,10 +277,36 @@ class Preparation {
         geo_.update_areas(s_);
     }
 
-    void observe(const std::string& stage, double fraction) {
+    void observe(const std::string& stage) {
         geo_.update_areas(s_);
         last_ = geo_.measure(s_);
-        if (obs_) obs_(stage, s_, last_, fraction);
+        if (obs_) obs_(stage, s_, last_, progress(stage));
+    }
+
+    /// The fraction of the expected total number of steps done: the progress line's time left
+    /// assumes a constant cost per step, so it is honest from the first chunk on (the stage
+    /// structure and the physical time scales give the steps; no stage is assumed to run to a
+    /// step limit).
+    double progress(const std::string& stage) const {
+        const double done = static_cast<double>(s_.step_count);
+        const double rung_guess =
+            2e4 * std::cbrt(static_cast<double>(s_.particles.size()) / 2000.0);
+        const double rung = rungs_run_ > 0 ? rung_steps_ / rungs_run_ : rung_guess;
+        const double in_stage = static_cast<double>(s_.step_count - stage_start_);
+        auto rest = [](double expected, double so_far) {
+            return std::max(expected - so_far, 0.2 * std::min(expected, so_far));
+        };
+        double left = 0.0;
+        if (stage == "settling") {
+            const double expected = s_.dt > 0.0 ? settle_expected_fall_times * report_.settle_fall_time / s_.dt : 0.0;
+            left = rest(expected, in_stage) + (rungs_expected_ + relax_rungs) * rung;
+        } else if (stage == "compression") {
+            left = rest(rung, in_stage) + std::max(rungs_expected_ - rungs_run_ - 1.0, 0.0) * rung +
+                   relax_rungs * rung;
+        } else {
+            left = rest(relax_rungs * rung, in_stage);
+        }
+        return done + left > 0.0 ? done / (done + left) : 0.0;
     }
 
     void check_budget(const std::string& stage) const {
@@ -278,52 +326,51 @@ class Preparation {
                           (density_ / (1.0 + e_final) * h_final);
         s_.integrator.gravity = Vec3(0, 0, -report_.gravity);
         const std::int64_t start = s_.step_count;
-        const double friction = s_.contact.friction;
-        // Settled: the bottom platen carries the weight (the mould is frictionless) and the
-        // centre of mass has stopped sinking. The unbalanced-force ratio is only reported here:
-        // rattlers rolling on the surface keep it high long after the deposit has formed.
-        double weight = 0.0, r_mean = 0.0;
-        for (std::size_t k = 0; k < s_.particles.size(); ++k) {
+        stage_start_ = start;
+        double weight = 0.0;
+        for (std::size_t k = 0; k < s_.particles.size(); ++k)
             weight += s_.particles.mass[k] * report_.gravity;
-            r_mean += s_.particles.radius[k];
-        }
-        r_mean /= static_cast<double>(s_.particles.size());
         // Free fall of the cloud's top under locally damped gravity (acceleration (1 − α) g'):
-        // t = sqrt(2 H0 / ((1 − α) g')). Settling lasts at least that and ends once the deposit is
-        // carried and still, or twice that long: a frictional deposit without rolling resistance
-        // keeps creeping slowly, and the compression that follows consolidates it anyway.
-        // The cloud's top falls from H0 to about 1.1 H_final (a loose deposit).
+        // t = sqrt(2 H0 / ((1 − α) g')), from H0 to about 1.1 H_final (a loose deposit).
         const double h0 = s_.planes[1].point.z() - s_.planes[0].point.z();
         const double fall = std::max(h0 - 1.1 * final_height_, 0.1 * h0);
         const double fall_time =
             std::sqrt(2.0 * fall / ((1.0 - s_.integrator.local_damping) * report_.gravity));
+        report_.settle_fall_time = fall_time;
         const double t0 = s_.time;
-        std::deque<double> zcm;
+        // Settled = static equilibrium: the unbalanced-force ratio is below its limit and the
+        // bottom platen carries the weight (a frictionless mould carries none of it, so at rest
+        // the bottom force equals the weight exactly; with a frictional mould only the
+        // unbalanced force is checked). Under gravity there are no rattlers at rest: every
+        // sphere is carried by its contacts, so the unbalanced-force ratio does fall to zero.
+        const bool frictionless_mould = s_.wall_contact.friction == 0.0;
         for (;;) {
             s_.run(chunk);
-            observe("settling", 0.1 * std::min(1.0, static_cast<double>(s_.step_count - start) / 5e5));
-            double z = 0.0, m = 0.0;
-            for (std::size_t k = 0; k < s_.particles.size(); ++k) {
-                z += s_.particles.mass[k] * s_.particles.position[k].z();
-                m += s_.particles.mass[k];
-            }
-            zcm.push_back(z / m);
-            if (zcm.size() > 10) zcm.pop_front();
-            const bool carried = s_.planes[0].normal_force > 0.95 * weight;
-            const bool still = zcm.size() == 10 && zcm.front() - zcm.back() < 0.02 * r_mean;
             const double elapsed = s_.time - t0;
-            if (elapsed > fall_time &&
-                ((carried && still &&
-                  last_.unbalanced_force_ratio < p_.settle_unbalanced_force_ratio) ||
-                 elapsed > 2.0 * fall_time)) {
-                report_.settled_bottom_load_ratio = s_.planes[0].normal_force / weight;
+            observe("settling");
+            const double load = s_.planes[0].normal_force / weight;
+            const bool carried =
+                !frictionless_mould || std::abs(load - 1.0) <= p_.settle_load_tolerance;
+            if (elapsed > fall_time && carried &&
+                last_.unbalanced_force_ratio < p_.settle_unbalanced_force_ratio) {
+                report_.settled_bottom_load_ratio = load;
+                report_.settled_unbalanced_force_ratio = last_.unbalanced_force_ratio;
                 break;
             }
+            if (elapsed > p_.settle_max_fall_times * fall_time)
+                throw NumericalError(
+                    "settling: no equilibrium after " + std::to_string(p_.settle_max_fall_times) +
+                    " damped fall times (" + std::to_string(s_.step_count - start) +
+                    " steps): unbalanced-force ratio " +
+                    std::to_string(last_.unbalanced_force_ratio) + " (limit " +
+                    std::to_string(p_.settle_unbalanced_force_ratio) +
+                    "), bottom platen load / weight " + std::to_string(load) + " (tolerance " +
+                    std::to_string(p_.settle_load_tolerance) + ")");
             check_budget("settling");
         }
-        s_.contact.friction = friction;
         report_.settle_steps = s_.step_count - start;
-        // Gravity off for compression: its stress (ρ g' H ≈ 1 kPa) would bias the 80 kPa state.
+        // Gravity off for compression: its stress (ρ g' H, a tenth of the target by default)
+        // would bias the isotropic state.
         s_.integrator.gravity = Vec3::Zero();
         // Bring the top platen down to the surface of the settled specimen.
         double ztop = 0.0;
@@ -331,7 +378,7 @@ class Preparation {
             ztop = std::max(ztop, s_.particles.position[k].z() + s_.particles.radius[k]);
         s_.planes[1].point.z() = ztop;
         s_.list_valid = false;
-        observe("settling", 0.1);
+        observe("settling");
         report_.settled_void_ratio = last_.void_ratio;
     }
 
@@ -365,17 +412,16 @@ class Preparation {
     /// force is below `ufr` and the void ratio has stopped changing (less than a tenth of the
     /// void-ratio tolerance over the last 10 chunks), or `max_stage_steps` have passed with the
     /// stresses on target.
-    void equilibrate(const std::string& stage, double mu, double ufr, double f0, double f1) {
+    void equilibrate(const std::string& stage, double mu, double ufr) {
         s_.contact.friction = mu;
         std::deque<double> history;
         const std::int64_t start = s_.step_count;
+        stage_start_ = start;
         const std::int64_t max_stage_steps = 400000;
         for (;;) {
             set_servos();
             s_.run(chunk);
-            const double done =
-                std::min(1.0, static_cast<double>(s_.step_count - start) / static_cast<double>(max_stage_steps));
-            observe(stage, f0 + (f1 - f0) * done);
+            observe(stage);
             history.push_back(last_.void_ratio);
             if (history.size() > 10) history.pop_front();
             const bool steady = history.size() == 10 &&
@@ -386,6 +432,10 @@ class Preparation {
                 ufr >= 1e-2)
                 break; // a creeping frictional packing: good enough for an intermediate rung
             check_budget(stage);
+        }
+        if (stage == "compression") {
+            rungs_run_ += 1.0;
+            rung_steps_ += static_cast<double>(s_.step_count - start);
         }
     }
 
@@ -411,6 +461,9 @@ class Preparation {
 
     void compress() {
         const std::int64_t start = s_.step_count;
+        stage_start_ = start;
+        if (settle_stiffness_scale() < p_.stiffness_scale)
+            ramp_stiffness(settle_stiffness_scale(), p_.stiffness_scale, "compression");
         const double e_target = p_.target_void_ratio;
         // Aim at half the tolerance: the final relaxation (full stiffness, final friction) still
         // moves the void ratio a little.
@@ -423,13 +476,12 @@ class Preparation {
         if (p_.final_friction < 0.3 && (ladder.empty() || ladder.front() < p_.final_friction))
             ladder.insert(ladder.begin(), p_.final_friction);
         if (e_target <= 0.0) ladder = {0.0};
+        rungs_expected_ = static_cast<double>(ladder.size());
         double mu_prev = ladder.front();
         for (std::size_t k = 0; k < ladder.size(); ++k) {
             double mu = ladder[k];
             System before = s_;
-            const double f0 = 0.1 + 0.8 * static_cast<double>(k) / static_cast<double>(ladder.size());
-            const double f1 = 0.1 + 0.8 * static_cast<double>(k + 1) / static_cast<double>(ladder.size());
-            equilibrate("compression", mu, 2e-2, f0, f1);
+            equilibrate("compression", mu, 2e-2);
             double e = restored_void_ratio();
             report_.friction_ladder.emplace_back(mu, e);
             if (k == 0) report_.loosest_void_ratio = e;
@@ -452,7 +504,7 @@ class Preparation {
                 for (int b = 0; b < 5 && std::abs(e - e_target) > tol; ++b) {
                     s_ = before;
                     mu = 0.5 * (lo + hi);
-                    equilibrate("compression", mu, 2e-2, f0, f1);
+                    equilibrate("compression", mu, 2e-2);
                     e = restored_void_ratio();
                     report_.friction_ladder.emplace_back(mu, e);
                     if (std::abs(e - e_target) < std::abs(best_e - e_target)) {
@@ -488,10 +540,53 @@ class Preparation {
         report_.compression_steps = s_.step_count - start;
     }
 
+    /// Settling runs at a contact stiffness scaled down with the gravity (by
+    /// gravity_stress_ratio, at most 1, and a further factor 1/4): the overlaps at the bottom of
+    /// the settled deposit are then 4 × those of the compressed specimen at the target stress
+    /// (~4e-3 of a radius at the paper's parameters, ~1e-3 at mid-height), so the deposit stays
+    /// nearly rigid relative to its loads. The timestep grows as 1/sqrt(scale) while the fall and
+    /// consolidation times grow as 1/sqrt(g'): settling costs the same number of steps whatever
+    /// the gravity, half of what it would at the compression's stiffness.
+    double settle_stiffness_scale() const {
+        return 0.25 * p_.stiffness_scale * std::min(1.0, p_.gravity_stress_ratio);
+    }
+
+    void set_stiffness(double factor) {
+        s_.contact.youngs_modulus = modulus_ * factor;
+        s_.wall_contact.normal_stiffness = wall_kn_ * factor;
+        s_.list_valid = false; // the pair stiffnesses are cached in the list
+        s_.dt = 0.0;
+    }
+
+    /// Raise the contact stiffness from `from` to `to` (factors of the true stiffness)
+    /// gradually: doubling it every chunk under servo control, instead of one jump that would
+    /// multiply every contact force by to/from in one step. The overlaps shrink by half per
+    /// level while the walls follow, so no contact is torn open by an elastic rebound.
+    void ramp_stiffness(double from, double to, const std::string& stage) {
+        const int levels = std::max(1, static_cast<int>(std::ceil(std::log2(to / from) - 1e-9)));
+        for (int k = 1; k <= levels; ++k) {
+            set_stiffness(k == levels ? to : from * std::pow(to / from, static_cast<double>(k) / levels));
+            set_servos();
+            s_.run(chunk);
+            observe(stage);
+        }
+    }
+
+    /// Restore the true stiffness after compression (the relaxation's first steps).
+    void restore_stiffness() {
+        const std::int64_t start = s_.step_count;
+        geo_.update_areas(s_);
+        report_.before_restore = geo_.measure(s_);
+        s_.contact.friction = p_.final_friction;
+        stage_start_ = s_.step_count;
+        ramp_stiffness(p_.stiffness_scale, 1.0, "relaxation");
+        report_.restore_steps = s_.step_count - start;
+    }
+
     void relax() {
         const std::int64_t start = s_.step_count;
-        equilibrate("relaxation", p_.final_friction, p_.final_unbalanced_force_ratio, 0.9, 1.0);
-        report_.relax_steps = s_.step_count - start;
+        equilibrate("relaxation", p_.final_friction, p_.final_unbalanced_force_ratio);
+        report_.relax_steps = s_.step_count - start + report_.restore_steps;
     }
 
     const SpecimenParams& p_;
@@ -500,6 +595,11 @@ class Preparation {
     const PreparationObserver& obs_;
     SpecimenGeometry geo_;
     double final_height_ = 0.0;
+    double modulus_ = 0.0, wall_kn_ = 0.0; ///< the true contact stiffnesses
+    // Progress bookkeeping: where the current stage (or rung) began, rungs run and their steps,
+    // rungs the compression is expected to need.
+    std::int64_t stage_start_ = 0;
+    double rungs_run_ = 0.0, rung_steps_ = 0.0, rungs_expected_ = 8.0;
     SpecimenMeasures last_;
     PreparationReport report_;
 };

@@ -8,6 +8,7 @@
 #include "dempnm/core/parameters.hpp"
 #include "dempnm/dem/system.hpp"
 #include "dempnm/lab/grading.hpp"
+#include "dempnm/lab/homogeneity.hpp"
 
 #include <cstdint>
 #include <functional>
@@ -18,16 +19,26 @@ namespace dempnm::lab {
 
 struct SpecimenParams {
     std::int64_t particles = 20258;
-    double d_min = 11.7e-6, d_max = 34.5e-6; ///< uniform grading [m]
-    std::string grading_curve;               ///< CSV "diameter_m,percent_passing"; "" = uniform
+    double d_min = 11.7e-6, d_max = 34.5e-6; ///< grading range [m]
+    /// Distribution on [d_min, d_max] (grading.hpp): uniform_by_number (default, the paper),
+    /// uniform_by_mass or log_uniform_by_mass. Ignored when grading_curve is given.
+    std::string grading = "uniform_by_number";
+    std::string grading_curve;               ///< CSV "diameter_m,percent_passing"; "" = range
     std::string mould = "cylinder";          ///< "cylinder" or "box"
     double aspect_ratio = 2.0;               ///< final height / diameter (box: height / width)
     double loose_solid_fraction = 0.40;      ///< of the generated cloud
     std::uint64_t seed = 1;
     /// Settling gravity g' is scaled so that the self-weight stress at the bottom of the settled
-    /// specimen, ρ (1 − n) g' H, equals this fraction of the target stress.
-    double gravity_stress_ratio = 4.0;
-    double settle_unbalanced_force_ratio = 0.5;
+    /// specimen, ρ (1 − n) g' H, equals this fraction of the target stress. A tenth keeps the
+    /// largest stress of the settling history (at the bottom) well below the isotropic target,
+    /// so the compression, not the settling, sets the fabric (docs/specimen.md).
+    double gravity_stress_ratio = 0.1;
+    /// Settling ends at static equilibrium: unbalanced-force ratio below this and the bottom
+    /// platen carrying the weight within settle_load_tolerance (a fraction of the weight).
+    double settle_unbalanced_force_ratio = 0.01;
+    double settle_load_tolerance = 0.03;
+    /// Settling fails (NumericalError) if no equilibrium after this many damped fall times.
+    double settle_max_fall_times = 50.0;
     double target_stress = 80e3;             ///< [Pa]
     double target_void_ratio = 0.66;         ///< ≤ 0: no void-ratio target (densest at μ = 0)
     double void_ratio_tolerance = 0.01;
@@ -82,9 +93,15 @@ struct PreparationReport {
     double loosest_void_ratio = 0;   ///< reached at the first (highest-friction) compression
     double settled_void_ratio = 0;
     double settled_bottom_load_ratio = 0; ///< bottom platen force / weight at the end of settling
+    double settled_unbalanced_force_ratio = 0; ///< at the end of settling
+    double settle_fall_time = 0;     ///< damped free-fall time of the cloud's top [s]
     double gravity = 0;              ///< settling gravity used [m/s²]
     std::int64_t steps = 0;
     std::int64_t settle_steps = 0, compression_steps = 0, relax_steps = 0;
+    std::int64_t restore_steps = 0; ///< of relax_steps: the stiffness ramp
+    /// At the end of compression, before the true stiffness was restored.
+    SpecimenMeasures before_restore;
+    Homogeneity homogeneity; ///< of the final specimen
     double seconds = 0;
     /// (μ, e at equilibrium, as it will be with the contact stiffness restored)
     std::vector<std::pair<double, double>> friction_ladder;

@@ -246,6 +246,10 @@ pnm::InvasionNetwork invasion_network(const pnm::PoreNetwork& net, const SwrcSet
     return in;
 }
 
+bool same_suction(double a, double b) {
+    return std::abs(a - b) <= same_suction_tolerance * std::max(std::abs(a), std::abs(b));
+}
+
 void append_event_points(std::span<const pnm::InvasionEvent> events, bool drying,
                          std::span<const double> volume, std::span<const std::uint8_t> counted,
                          double counted_volume, double total_volume, double& water,
@@ -260,10 +264,12 @@ void append_event_points(std::span<const pnm::InvasionEvent> events, bool drying
         if (counted[e.pore])
             water += sign * v;
         air_pores = drying ? air_pores + 1 : air_pores - 1;
-        if (k + 1 < events.size() && events[k + 1].suction == e.suction)
+        if (k + 1 < events.size() && same_suction(events[k + 1].suction, e.suction))
             continue;
-        if (!curve.empty() && curve.back().suction == e.suction && curve.back().drying == drying) {
-            // Same suction as the point before (e.g. the reservoir pores at s = 0+): update it.
+        if (!curve.empty() && same_suction(curve.back().suction, e.suction) &&
+            curve.back().drying == drying) {
+            // Same suction as the point before (e.g. the reservoir pores at s = 0+, or entry
+            // pressures of throats that differ only by rounding): update it.
             curve.back().degree_of_saturation = counted_volume > 0.0 ? water / counted_volume : 1.0;
             curve.back().degree_of_saturation_all =
                 total_volume > 0.0 ? water_all / total_volume : 1.0;

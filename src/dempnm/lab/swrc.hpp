@@ -107,9 +107,15 @@ struct SwrcResult {
     SwrcTimings timings;
 };
 
+/// Suctions closer than this fraction of the larger are one suction on the curve: entry
+/// pressures of throats with the same radius that differ only by rounding (~1e-16) merge, and
+/// swrc.csv (10 significant digits) never holds two rows that print the same suction.
+inline constexpr double same_suction_tolerance = 1e-9;
+bool same_suction(double a, double b);
+
 /// Curve points from invasion events, starting at `start` (the point before them): one point
-/// per distinct suction (the state after every event at that suction); events at the suction of
-/// the curve's last point of the same branch update that point. `water` and `water_all`
+/// per distinct suction (same_suction; the state after every event at that suction); events at
+/// the suction of the curve's last point of the same branch update that point. `water` and `water_all`
 /// are the water volumes before the events (counted pores, all pores); they are updated.
 void append_event_points(std::span<const pnm::InvasionEvent> events, bool drying,
                          std::span<const double> pore_volume, std::span<const std::uint8_t> counted,

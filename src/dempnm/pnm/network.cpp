@@ -136,6 +136,18 @@ double Specimen::radial_distance(const Vec3& x) const {
     return std::sqrt(u * u + v * v);
 }
 
+double Specimen::size() const {
+    if (shape == SpecimenShape::box)
+        return (box_max - box_min).maxCoeff();
+    return std::max(2.0 * radius, axial_max - axial_min);
+}
+
+bool Specimen::cylinder_holds(const Vec3& x, double tolerance_fraction) const {
+    const double tol = tolerance_fraction * size();
+    return radial_distance(x) <= radius + tol && x[axis] >= axial_min - tol &&
+           x[axis] <= axial_max + tol;
+}
+
 std::size_t PoreNetwork::boundary_pore_count() const {
     return static_cast<std::size_t>(
         std::count_if(pore_boundary.begin(), pore_boundary.end(), [](auto b) { return b != 0; }));
@@ -185,13 +197,11 @@ PoreNetwork build_pore_network(std::span<const Vec3> centres, std::span<const do
     std::vector<Vec3> far_centres;
     std::vector<double> far_radii;
     std::vector<int> far_wall;
-    double size = 0.0;
+    const double size = specimen.size();
     Vec3 middle = Vec3::Zero();
     if (specimen.shape == SpecimenShape::box) {
-        size = (specimen.box_max - specimen.box_min).maxCoeff();
         middle = 0.5 * (specimen.box_min + specimen.box_max);
     } else {
-        size = std::max(2.0 * specimen.radius, specimen.axial_max - specimen.axial_min);
         middle[other_axis(specimen.axis, 0)] = specimen.centre[0];
         middle[other_axis(specimen.axis, 1)] = specimen.centre[1];
         middle[specimen.axis] = 0.5 * (specimen.axial_min + specimen.axial_max);
@@ -271,10 +281,10 @@ PoreNetwork build_pore_network(std::span<const Vec3> centres, std::span<const do
             Vec3 o;
             double rho2 = 0.0;
             const bool ok = orthocentre(region_of(tri.cells[c]), o, rho2);
-            const bool outside = !ok || !o.allFinite() || rho2 > alpha2 ||
-                                 specimen.radial_distance(o) > specimen.radius ||
-                                 o[specimen.axis] < specimen.axial_min ||
-                                 o[specimen.axis] > specimen.axial_max;
+            // A platen cell's orthocentre lies on the platen (its power equals the wall's only
+            // there): up to rounding, hence the tolerance relative to the specimen's size.
+            const bool outside =
+                !ok || !o.allFinite() || rho2 > alpha2 || !specimen.cylinder_holds(o);
             if (!outside)
                 continue;
             dropped[c] = 1;

@@ -68,6 +68,11 @@ struct Specimen {
     WallPlane wall(int w) const;
     /// Radial distance of x from a cylinder's axis.
     double radial_distance(const Vec3& x) const;
+    /// Largest extent (box edge; cylinder diameter or height) [m].
+    double size() const;
+    /// Whether a cylinder holds x, up to `tolerance_fraction` × size() beyond its surface (so that
+    /// a point computed to lie on a platen or the mantle counts as inside whatever the rounding).
+    bool cylinder_holds(const Vec3& x, double tolerance_fraction = 1e-9) const;
 };
 
 enum class EntryPressureMethod {

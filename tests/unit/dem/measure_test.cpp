@@ -1,11 +1,14 @@
-// Measurements with closed forms: solid volume cut by planes, kinetic energy, contact counts.
+// Measurements with closed forms: solid volume cut by planes and by coaxial cylinders, kinetic
+// energy, contact counts, the contact-normal fabric tensor.
 #include "dempnm/dem/measure.hpp"
 #include "dempnm/dem/system.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
+using dempnm::Mat3;
 using dempnm::pi;
 using dempnm::Vec3;
 using namespace dempnm::dem;
@@ -54,6 +57,67 @@ TEST(Measure, ContactCountsOfAChain) {
     EXPECT_EQ(c.rattlers, 0u); // the end spheres have one sphere and the floor
     EXPECT_DOUBLE_EQ(c.coordination, 4.0 / 3.0);
     EXPECT_EQ(unbalanced_force_ratio(s), 0.0); // only fixed particles
+}
+
+// Sphere ∩ coaxial cylinder of radius R < r: the sphere less what lies outside the radius, the
+// "napkin ring" 4/3 π (r² − R²)^{3/2}, so V = 4/3 π (r³ − (r² − R²)^{3/2}). The quadrature splits
+// at the tangency heights, so it is accurate to ~1e-7 of the sphere's volume.
+TEST(Measure, SphereInCoaxialCylinderIsTheNapkinRingComplement) {
+    const double r = 1.5;
+    const double whole = 4.0 / 3.0 * pi * r * r * r;
+    for (double R : {0.3, 0.9, 1.2, 1.49}) {
+        const double exact = 4.0 / 3.0 * pi * (r * r * r - std::pow(r * r - R * R, 1.5));
+        EXPECT_NEAR(sphere_volume_in_cylinder(Vec3(2, 3, 4), r, 2, 3, R, -10, 10), exact,
+                    1e-7 * whole)
+            << "R = " << R;
+    }
+    // Wholly inside or outside the radius: exact, caps cut by the slab planes.
+    EXPECT_NEAR(sphere_volume_in_cylinder(Vec3(0, 0, 0), r, 0, 0, 5.0, 0.0, 10.0), 0.5 * whole,
+                1e-12 * whole);
+    EXPECT_EQ(sphere_volume_in_cylinder(Vec3(7, 0, 0), r, 0, 0, 5.0, -10.0, 10.0), 0.0);
+    // A huge cylinder whose mantle passes through the centre: half the sphere (the mantle is
+    // flat to r²/(2R) ~ 1e-4 r there).
+    const double R = 1e4 * r;
+    EXPECT_NEAR(sphere_volume_in_cylinder(Vec3(R, 0, 0), r, 0, 0, R, -10, 10), 0.5 * whole,
+                2e-4 * whole);
+    // Off-axis and cut by a slab: inside + outside the radius add up to the slab cut.
+    System s;
+    s.particles.add(Vec3(0.8, 0.1, 0.2), r, 1.0, 0);
+    const double slab = solid_volume_in_slab(s, Vec3::UnitZ(), -0.5, 0.7);
+    const double in = solid_volume_in_ring(s, 0, 0, 0.0, 1.0, -0.5, 0.7);
+    const double out = solid_volume_in_ring(s, 0, 0, 1.0, 100.0, -0.5, 0.7);
+    EXPECT_NEAR(in + out, slab, 1e-12 * whole);
+    EXPECT_GT(in, 0.0);
+    EXPECT_GT(out, 0.0);
+}
+
+// Fabric F = (1/N) Σ n n: a simple cubic lattice's contacts lie along the three axes in equal
+// numbers (F = I/3, isotropic); a vertical column's along z only (F = e_z e_z, anisotropy 1).
+TEST(Measure, FabricTensorOfALatticeAndOfAColumn) {
+    const double r = 1e-3, overlap = 1e-6, a = 2 * r - overlap;
+    System cubic;
+    int id = 0;
+    for (int x = 0; x < 3; ++x)
+        for (int y = 0; y < 3; ++y)
+            for (int z = 0; z < 3; ++z)
+                cubic.particles.add(Vec3(x * a, y * a, z * a), r, 2650.0, id++);
+    cubic.particles.fixed.assign(cubic.particles.size(), 1);
+    cubic.integrator.fixed_timestep = 1e-6;
+    cubic.step();
+    std::size_t n = 0;
+    const Mat3 f = fabric_tensor(cubic, &n);
+    EXPECT_EQ(n, 54u); // 3 axes × 3 × 3 lines × 2 contacts each
+    EXPECT_LT((f - Mat3::Identity() / 3.0).norm(), 1e-12);
+
+    System column;
+    for (int z = 0; z < 4; ++z) column.particles.add(Vec3(0, 0, z * a), r, 2650.0, z);
+    column.particles.fixed.assign(4, 1);
+    column.integrator.fixed_timestep = 1e-6;
+    column.step();
+    const Mat3 g = fabric_tensor(column, &n);
+    EXPECT_EQ(n, 3u);
+    EXPECT_NEAR(g(2, 2), 1.0, 1e-12);
+    EXPECT_NEAR(g.trace(), 1.0, 1e-12);
 }
 
 } // namespace

@@ -274,4 +274,69 @@ TEST(GradingFigures, EmptySetGivesZeros) {
     EXPECT_EQ(percent_passing({}, 1.0), 0.0);
 }
 
+/// Standard error of the mass fraction passing d in a sample (delta method, plug-in): the
+/// mass-weighted indicator mean has variance Σ w² (1{x ≤ d} − F)² / (Σ w)², w = x³.
+double passing_standard_error(const std::vector<double>& x, double d) {
+    double sw = 0.0, below = 0.0;
+    for (double v : x) {
+        sw += v * v * v;
+        if (v <= d) below += v * v * v;
+    }
+    const double f = below / sw;
+    double var = 0.0;
+    for (double v : x) {
+        const double w = v * v * v, t = (v <= d ? 1.0 : 0.0) - f;
+        var += w * w * t * t;
+    }
+    return 100.0 * std::sqrt(var) / sw;
+}
+
+// Each range distribution reproduces its analytic by-mass curve: percent passing (d⁴ − a⁴)/(b⁴ − a⁴)
+// (uniform by number), (d − a)/(b − a) (uniform by mass), ln(d/a)/ln(b/a) (log-uniform by mass),
+// within four standard errors of the sampled mass fraction at every quarter of the range; every
+// diameter lies in [a, b].
+TEST(RangeGrading, SampledMassCurveFollowsTheAnalyticCurve) {
+    const double a = 11.7 * um, b = 34.5 * um;
+    for (auto g : {RangeGrading::uniform_by_number, RangeGrading::uniform_by_mass,
+                   RangeGrading::log_uniform_by_mass}) {
+        Rng rng(5);
+        const std::vector<double> d = sample_range_grading(20000, g, a, b, rng);
+        EXPECT_GE(*std::min_element(d.begin(), d.end()), a);
+        EXPECT_LE(*std::max_element(d.begin(), d.end()), b);
+        for (double q : {0.25, 0.5, 0.75}) {
+            const double x = a + q * (b - a);
+            EXPECT_NEAR(percent_passing(d, x), range_grading_passing(g, a, b, x),
+                        4.0 * passing_standard_error(d, x))
+                << range_grading_name(g) << " at " << x;
+        }
+        EXPECT_EQ(range_grading(range_grading_name(g)), g);
+    }
+    // The analytic curves themselves: ends and midpoints.
+    EXPECT_EQ(range_grading_passing(RangeGrading::uniform_by_mass, a, b, a), 0.0);
+    EXPECT_EQ(range_grading_passing(RangeGrading::uniform_by_mass, a, b, b), 100.0);
+    EXPECT_NEAR(range_grading_passing(RangeGrading::uniform_by_mass, a, b, 0.5 * (a + b)), 50.0, 1e-12);
+    EXPECT_NEAR(range_grading_passing(RangeGrading::log_uniform_by_mass, a, b, std::sqrt(a * b)),
+                50.0, 1e-12);
+}
+
+// uniform_by_number is the paper's default and draws exactly what it drew before the choice
+// existed (same specimens for the same seed).
+TEST(RangeGrading, UniformByNumberIsTheOldSampler) {
+    Rng r1(9), r2(9);
+    EXPECT_EQ(sample_range_grading(500, RangeGrading::uniform_by_number, 1.0, 2.0, r1),
+              sample_uniform_diameters(500, 1.0, 2.0, r2));
+}
+
+TEST(RangeGrading, UnknownNameIsAClearError) {
+    try {
+        (void)range_grading("gap_graded");
+        FAIL() << "expected an InputError";
+    } catch (const InputError& e) {
+        const std::string msg = e.what();
+        EXPECT_NE(msg.find("specimen.grading"), std::string::npos) << msg;
+        EXPECT_NE(msg.find("gap_graded"), std::string::npos) << msg;
+        EXPECT_NE(msg.find("uniform_by_mass"), std::string::npos) << msg;
+    }
+}
+
 } // namespace

@@ -246,6 +246,66 @@ TEST(PnmNetwork, CylinderLateralSurfaceHasNoHullSlivers) {
     EXPECT_GT(regions, pi * std::pow(pk.specimen.radius - 2 * r_max, 2) * h);
 }
 
+// A point on a platen (or the mantle) counts as inside whatever the rounding: a platen cell's
+// orthocentre lies on the platen in exact arithmetic, and one computed an ulp or a few beyond it
+// must not drop the cell. A point a measurable distance beyond is outside.
+TEST(PnmNetwork, CylinderHoldsPointsOnItsPlatensUpToRounding) {
+    Specimen s;
+    s.shape = SpecimenShape::cylinder;
+    s.axis = 2;
+    s.centre = {0.1, -0.2};
+    s.radius = 0.3;
+    s.axial_min = 0.1; // not a binary fraction: coordinates near it carry rounding
+    s.axial_max = 0.7;
+    const double below = std::nextafter(s.axial_min, -1.0);
+    const double above = std::nextafter(s.axial_max, 1.0);
+    EXPECT_TRUE(s.cylinder_holds(Vec3(0.1, -0.2, s.axial_min)));
+    EXPECT_TRUE(s.cylinder_holds(Vec3(0.1, -0.2, s.axial_max)));
+    EXPECT_TRUE(s.cylinder_holds(Vec3(0.1, -0.2, below)));
+    EXPECT_TRUE(s.cylinder_holds(Vec3(0.1, -0.2, above)));
+    EXPECT_TRUE(s.cylinder_holds(Vec3(0.1, -0.2, s.axial_min - 1e-12)));
+    EXPECT_TRUE(s.cylinder_holds(Vec3(0.1 + s.radius, -0.2, 0.4)));
+    EXPECT_FALSE(s.cylinder_holds(Vec3(0.1, -0.2, s.axial_min - 1e-6)));
+    EXPECT_FALSE(s.cylinder_holds(Vec3(0.1, -0.2, s.axial_max + 1e-6)));
+    EXPECT_FALSE(s.cylinder_holds(Vec3(0.1 + s.radius + 1e-6, -0.2, 0.4)));
+    EXPECT_DOUBLE_EQ(s.size(), 0.6);
+}
+
+// The network does not depend on where the specimen sits: moved along its axis by amounts that
+// put every platen at a coordinate with rounding, it keeps the same pores next to each platen
+// (a platen cell's orthocentre lies exactly on the platen, so a strict comparison would drop
+// such cells at random), and the same pore count and region volume.
+TEST(PnmNetwork, PlatenCellsSurviveAShiftOfTheSpecimen) {
+    const auto& pk = cylinder_packing();
+    auto platen_pores = [](const PoreNetwork& n, int wall) {
+        std::size_t c = 0;
+        for (std::size_t p = 0; p < n.pore_count(); ++p)
+            c += (n.pore_boundary[p] & (1u << wall)) ? 1 : 0;
+        return c;
+    };
+    const PoreNetwork ref = build_pore_network(pk.centres, pk.radii, pk.specimen);
+    const std::size_t bottom = platen_pores(ref, bottom_wall(2)), top = platen_pores(ref, top_wall(2));
+    ASSERT_GT(bottom, 0u);
+    ASSERT_GT(top, 0u);
+    double ref_volume = 0.0;
+    for (double v : ref.pore_region_volume) ref_volume += v;
+    const double h = pk.specimen.axial_max - pk.specimen.axial_min;
+    for (double shift : {0.1 * h, 0.37 * h, 1.3 * h, 3.7 * h, 11.1 * h}) {
+        std::vector<Vec3> c = pk.centres;
+        for (auto& x : c) x.z() += shift;
+        Specimen s = pk.specimen;
+        s.axial_min += shift;
+        s.axial_max += shift;
+        const PoreNetwork n = build_pore_network(c, pk.radii, s);
+        EXPECT_EQ(platen_pores(n, bottom_wall(2)), bottom) << "shift " << shift;
+        EXPECT_EQ(platen_pores(n, top_wall(2)), top) << "shift " << shift;
+        EXPECT_EQ(n.pore_count(), ref.pore_count()) << "shift " << shift;
+        double volume = 0.0;
+        for (double v : n.pore_region_volume) volume += v;
+        EXPECT_NEAR(volume, ref_volume, 1e-9 * ref_volume) << "shift " << shift;
+    }
+}
+
 TEST(PnmNetwork, BadInputIsAClearError) {
     const Specimen box = unit_box();
     const std::vector<Vec3> four{Vec3(0.2, 0.2, 0.2), Vec3(0.8, 0.2, 0.2), Vec3(0.2, 0.8, 0.2),
