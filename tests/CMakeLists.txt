@@ -10,7 +10,8 @@ foreach(layer core dem pnm coupling io lab)
         target_compile_definitions(unit_${layer}_tests PRIVATE
             DEMPNM_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
         dempnm_set_warnings(unit_${layer}_tests)
-        gtest_discover_tests(unit_${layer}_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+        gtest_discover_tests(unit_${layer}_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60
+            ENVIRONMENT OMP_WAIT_POLICY=passive)
     endif()
 endforeach()
 
@@ -22,7 +23,10 @@ if(_reg)
     target_compile_definitions(regression_tests PRIVATE
         DEMPNM_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
     dempnm_set_warnings(regression_tests)
-    gtest_discover_tests(regression_tests PROPERTIES LABELS regression DISCOVERY_TIMEOUT 60)
+    # Waiting threads yield (as dempnm itself does, apps/dempnm/main.cpp): on a shared machine a
+    # spinning OpenMP thread slows the two-thread runs of the thread-count tests several-fold.
+    gtest_discover_tests(regression_tests PROPERTIES LABELS regression DISCOVERY_TIMEOUT 60
+        ENVIRONMENT OMP_WAIT_POLICY=passive)
 endif()
 
 # tests/cli/*.sh: the executable end to end, label "integration".
