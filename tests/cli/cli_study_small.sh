@@ -14,7 +14,8 @@ cd "$WORK" || exit 1
 # the triaxial test), else the stand-in; decided after the specimen is prepared (below).
 TRI_SETS=(--set triaxial.axial_strain_target=0.01 --set triaxial.inertial_number=1e-2
     --set triaxial.critical_window=0.005 --set triaxial.checkpoint_strain_interval=0.005
-    --set triaxial.output_strain_interval=0.002)
+    --set triaxial.output_strain_interval=0.002 --set triaxial.consolidation_max_steps=6000
+    --set triaxial.unbalanced_force_ratio=0.05)
 
 # The whole case prints and reads back.
 run print-defaults study
