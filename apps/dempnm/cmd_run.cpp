@@ -23,14 +23,15 @@ void set_swrc_specimen(ParamSet& sw, const dem::System& s, const std::filesystem
 
 /// The demonstration case: the study's schema with smaller defaults. What is reduced against the
 /// paper's study (20,258 spheres; 0–100 kPa in 9 tests; I = 1e-3; 20 % strain): 2,000 spheres,
-/// 7 suctions, I = 5e-3, 4 % axial strain (critical state over the last 1 %).
+/// 6 suctions (0–60 kPa), I = 5e-3, 4 % axial strain (critical state over the last 1 %), and each
+/// consolidation stage capped at 40,000 steps.
 std::vector<ParamSpec> run_schema() {
     std::vector<ParamSpec> out = study_schema();
     for (auto& spec : out) {
         if (spec.key == "specimen.particles")
             spec.default_number = 2000; // a demonstration size
         else if (spec.key == "study.suctions")
-            spec.default_list = {0, 10e3, 20e3, 30e3, 40e3, 60e3, 100e3};
+            spec.default_list = {0, 10e3, 20e3, 30e3, 40e3, 60e3};
         else if (spec.key == "study.jobs")
             spec.default_number = 2; // two cores
         else if (spec.key == "triaxial.inertial_number")
@@ -39,6 +40,8 @@ std::vector<ParamSpec> run_schema() {
             spec.default_number = 0.04; // to the peak and past it, not to 20 %
         else if (spec.key == "triaxial.critical_window")
             spec.default_number = 0.01;
+        else if (spec.key == "triaxial.consolidation_max_steps")
+            spec.default_number = 40000; // the membrane does not come to rest yet (issue 10)
     }
     return out;
 }
