@@ -16,6 +16,7 @@
 #include "dempnm/io/checkpoint.hpp"
 #include "dempnm/io/dem_output.hpp"
 #include "dempnm/io/json.hpp"
+#include "dempnm/lab/water_coupling.hpp"
 #include "dempnm/lab/wetting.hpp"
 
 #include <cmath>
@@ -146,16 +147,6 @@ void run_wet(const WetOptions& o) {
     write_pores(work / "pores.vtu", water);
 
     const auto& m = rep.wetted;
-    const auto& fig = water.figures();
-    io::JsonObject net;
-    net.add("builds", fig.network_builds)
-        .add("seconds_total", fig.network_seconds)
-        .add("seconds_last_build", fig.last_build_seconds)
-        .add("pores", fig.pores)
-        .add("throats", fig.throats)
-        .add("air_pores", fig.air_pores)
-        .add("trapped_water_pores", fig.trapped_water_pores)
-        .add("hidden_spheres", fig.hidden_spheres);
     io::JsonObject opts;
     opts.add("beta_rule", coupling::to_string(co.rule))
         .add("throat_radius", coupling::to_string(co.radius))
@@ -167,7 +158,7 @@ void run_wet(const WetOptions& o) {
     j.add("net_stress_Pa", wp.net_stress)
         .add("specimen", std::filesystem::absolute(spec).lexically_normal().string())
         .add("coupling", opts)
-        .add("network", net)
+        .add("network", lab::network_json(water.figures()))
         .add("unloaded", state_json(rep.unloaded))
         .add("unload_steps", rep.unload_steps)
         .add("wet_steps", rep.wet_steps)

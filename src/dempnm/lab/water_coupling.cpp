@@ -9,8 +9,7 @@ Mat3 CapillaryWater::capillary_stress(const dem::System& s, double volume) const
     return dem::capillary_stress(s, volume);
 }
 
-void CapillaryWater::report(io::JsonObject& into) const {
-    const auto& f = water_.figures();
+io::JsonObject network_json(const coupling::WaterFigures& f) {
     io::JsonObject net;
     net.add("builds", f.network_builds)
         .add("seconds_total", f.network_seconds)
@@ -18,8 +17,14 @@ void CapillaryWater::report(io::JsonObject& into) const {
         .add("pores", f.pores)
         .add("throats", f.throats)
         .add("air_pores", f.air_pores)
-        .add("trapped_water_pores", f.trapped_water_pores);
-    into.add("mean_beta", f.mean_beta).add("network", net);
+        .add("trapped_water_pores", f.trapped_water_pores)
+        .add("hidden_spheres", f.hidden_spheres);
+    return net;
+}
+
+void CapillaryWater::report(io::JsonObject& into) const {
+    const auto& f = water_.figures();
+    into.add("mean_beta", f.mean_beta).add("network", network_json(f));
 }
 
 } // namespace dempnm::lab

@@ -8,6 +8,10 @@
 
 namespace dempnm::lab {
 
+/// The network figures of a coupling (builds, their cost, pores, air and trapped water) as JSON,
+/// for every summary that reports them.
+io::JsonObject network_json(const coupling::WaterFigures& f);
+
 class CapillaryWater : public WaterCoupling {
   public:
     /// `outline` gives the specimen's outline for its pore network at any time.
