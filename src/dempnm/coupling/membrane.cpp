@@ -143,11 +143,12 @@ void Membrane::rebuild() {
         facets_.push_back(m);
     }
     build_edges();
+    resolve();
     max_open_edges_ = std::max(max_open_edges_, open_edges_);
     vertex_force_.assign(vertex_id_.size(), Vec3::Zero());
     ++rebuilds_;
     built_at_step_ = s_->step_count;
-    curvature_ = geometry().mean_curvature;
+    refresh_scale();
     place_failsafe();
 }
 
@@ -176,6 +177,28 @@ void Membrane::build_edges() {
     }
 }
 
+void Membrane::resolve() {
+    resolved_.resize(facets_.size());
+    for (std::size_t f = 0; f < facets_.size(); ++f) {
+        const Facet& m = facets_[f];
+        Resolved& r = resolved_[f];
+        r.n = m.n;
+        for (int c = 0; c < m.n; ++c) {
+            const std::int64_t key = m.corner[c];
+            const std::int64_t code = key >= 0 ? 0 : -1 - key;
+            const auto v = static_cast<std::size_t>(key >= 0 ? key : code / 2);
+            r.vertex[c] = static_cast<std::uint32_t>(v);
+            r.particle[c] = static_cast<std::uint32_t>(vertex_index_[v]);
+            r.platen[c] = static_cast<std::int8_t>(key >= 0 ? -1 : code % 2);
+        }
+    }
+}
+
+void Membrane::refresh_scale() {
+    const MembraneGeometry g = geometry();
+    scale_ = g.centre_area > 0.0 ? g.area / g.centre_area : 1.0;
+}
+
 void Membrane::remap(const dem::ParticleStore& ps) {
     bool ok = true;
     for (std::size_t k = 0; k < vertex_id_.size() && ok; ++k)
@@ -193,6 +216,7 @@ void Membrane::remap(const dem::ParticleStore& ps) {
                                  " is gone");
         vertex_index_[k] = it->second;
     }
+    resolve();
 }
 
 Vec3 Membrane::corner(std::int64_t key, const dem::ParticleStore& ps) const {
@@ -262,28 +286,33 @@ MembraneGeometry Membrane::geometry() const {
 void Membrane::add_particle_forces(const dem::ParticleStore& ps, std::span<Vec3> force,
                                    std::span<Vec3> /*torque*/) {
     remap(ps);
-    // Per step: the facets' area vectors only. The integrated mean curvature M of the offset
-    // correction changes slowly and is refreshed between chunks (after_chunk, rebuild).
-    area_scratch_.resize(facets_.size());
-    double a_c = 0.0;
-    for (std::size_t f = 0; f < facets_.size(); ++f) {
-        area_scratch_[f] = facet_area_vector(facets_[f], ps);
-        a_c += area_scratch_[f].norm();
-    }
-    const double d = p_.radius_offset ? mean_radius_ : 0.0;
-    const double scale = a_c > 0.0 ? (a_c + 2.0 * curvature_ * d) / a_c : 1.0;
-    const double p = p_.pressure * scale;
+    // Per step: the facets' area vectors only, from resolved_ (particle indices and platen
+    // projections), in one pass. The offset factor A_d / A = (A + 2 M d) / A changes slowly and
+    // is refreshed between chunks (refresh_scale: after_chunk, rebuild), so the step has no
+    // square root; this loop is the membrane's whole cost per step.
+    const double z_platen[2] = {s_->planes[bottom_].point.z(), s_->planes[top_].point.z()};
+    const Vec3* x = ps.position.data();
+    const auto at = [&](const Resolved& r, int c) {
+        Vec3 q = x[r.particle[c]];
+        if (r.platen[c] >= 0)
+            q.z() = z_platen[r.platen[c]];
+        return q;
+    };
+    const double p = p_.pressure * scale_;
+    const double tri = -p / 6.0, quad = -p / 4.0; // ½ of the cross product, over 3 or 2 corners
     std::fill(vertex_force_.begin(), vertex_force_.end(), Vec3::Zero());
-    for (std::size_t f = 0; f < facets_.size(); ++f) {
-        const Facet& m = facets_[f];
-        if (m.n == 3) {
-            const Vec3 share = -p * area_scratch_[f] / 3.0;
-            for (int c = 0; c < 3; ++c)
-                vertex_force_[static_cast<std::size_t>(m.corner[c])] += share;
+    for (const Resolved& r : resolved_) {
+        const Vec3 a = at(r, 0), b = at(r, 1), c = at(r, 2);
+        // Vector area: triangle ½ (b − a) × (c − a), quad (a, b, c, d) ½ (c − a) × (d − b).
+        if (r.n == 3) {
+            const Vec3 share = tri * (b - a).cross(c - a);
+            vertex_force_[r.vertex[0]] += share;
+            vertex_force_[r.vertex[1]] += share;
+            vertex_force_[r.vertex[2]] += share;
         } else {
-            const Vec3 share = -p * area_scratch_[f] / 2.0;
-            vertex_force_[static_cast<std::size_t>(m.corner[0])] += share;
-            vertex_force_[static_cast<std::size_t>(m.corner[1])] += share;
+            const Vec3 share = quad * (c - a).cross(at(r, 3) - b);
+            vertex_force_[r.vertex[0]] += share;
+            vertex_force_[r.vertex[1]] += share;
         }
     }
     for (std::size_t k = 0; k < vertex_force_.size(); ++k)
@@ -329,7 +358,7 @@ bool Membrane::after_chunk() {
     if (due)
         rebuild();
     else
-        curvature_ = geometry().mean_curvature;
+        refresh_scale();
     return due;
 }
 
@@ -347,7 +376,7 @@ std::vector<std::vector<Vec3>> Membrane::facet_polygons() const {
 
 std::string Membrane::save_state() const {
     std::string b;
-    put(b, std::uint32_t{1});
+    put(b, std::uint32_t{2});
     put(b, p_.pressure);
     put(b, static_cast<std::uint64_t>(vertex_id_.size()));
     for (std::size_t k = 0; k < vertex_id_.size(); ++k) {
@@ -369,14 +398,14 @@ std::string Membrane::save_state() const {
     put(b, static_cast<std::uint64_t>(escaped_.size()));
     for (std::int64_t id : escaped_)
         put(b, id);
-    put(b, curvature_);
+    put(b, scale_);
     return b;
 }
 
 void Membrane::load_state(const std::string& b) {
     std::size_t at = 0;
-    if (get<std::uint32_t>(b, at) != 1)
-        throw InputError("membrane state: unknown version");
+    if (get<std::uint32_t>(b, at) != 2)
+        throw InputError("membrane state: unknown version (expected 2)");
     p_.pressure = get<double>(b, at);
     const auto nv = get<std::uint64_t>(b, at);
     vertex_id_.resize(nv);
@@ -410,10 +439,11 @@ void Membrane::load_state(const std::string& b) {
     escaped_.clear();
     for (std::size_t k = 0; k < ne; ++k)
         escaped_.insert(get<std::int64_t>(b, at));
-    curvature_ = get<double>(b, at);
+    scale_ = get<double>(b, at);
     if (at != b.size())
         throw InputError("membrane state: " + std::to_string(b.size() - at) + " trailing bytes");
     build_edges();
+    resolve();
     vertex_force_.assign(nv, Vec3::Zero());
 }
 

@@ -19,9 +19,10 @@
 // curvature (L_e the length of an interior edge, θ_e its signed exterior dihedral angle). The
 // platen edges are not offset (the platens are the real top and bottom). For a cylinder of radius
 // R and height H this is exact: A_d = 2π(R+d)H, V_d = π(R+d)²H. The membrane forces are scaled by
-// A_d / A so that their total is σ3 A_d, and the membrane's part of the Love–Weber stress puts
-// each vertex force at the particle's surface (r_i along the force), so that at equilibrium the
-// Love–Weber radial stress over V_d equals σ3 (exactly for a cylinder).
+// A_d / A so that their total is σ3 A_d (the factor is refreshed between chunks of steps, within
+// which A and M change by far less than the stress tolerance), and the membrane's part of the
+// Love–Weber stress puts each vertex force at the particle's surface (r_i along the force), so that
+// at equilibrium the Love–Weber radial stress over V_d equals σ3 (exactly for a cylinder).
 //
 // Volume: the divergence theorem with the field F = (x, y, 0)/2 (div F = 1), whose flux through
 // the flat platens is zero, so that V = Σ_facets ∫ F·n dA over the lateral surface alone (exact
@@ -124,7 +125,17 @@ class Membrane final : public dem::ForceHook {
         std::int64_t u, v; ///< corner keys, directed as in facet f1
         std::uint32_t f1, f2;
     };
+    /// A facet's corners resolved to particle indices for the per-step force: particle index,
+    /// membrane vertex, and the platen a corner is projected on (−1: none, 0 bottom, 1 top).
+    struct Resolved {
+        std::array<std::uint32_t, 4> particle{};
+        std::array<std::uint32_t, 4> vertex{};
+        std::array<std::int8_t, 4> platen{};
+        int n = 3;
+    };
     void remap(const dem::ParticleStore& particles);
+    void resolve();
+    void refresh_scale();
     Vec3 corner(std::int64_t key, const dem::ParticleStore& particles) const;
     Vec3 facet_area_vector(const Facet& f, const dem::ParticleStore& particles) const;
     void build_edges();
@@ -140,9 +151,10 @@ class Membrane final : public dem::ForceHook {
     std::vector<Facet> facets_;
     std::vector<Edge> edges_;
     std::vector<Vec3> vertex_force_; ///< last step
-    std::vector<Vec3> area_scratch_;
+    std::vector<Resolved> resolved_; ///< facets_ with particle indices (rebuilt by resolve())
     double mean_radius_ = 0.0;
-    double curvature_ = 0.0; ///< M of the offset correction, refreshed between chunks
+    /// A_d / A of the offset correction, refreshed between chunks (refresh_scale).
+    double scale_ = 1.0;
     std::size_t open_edges_ = 0, max_open_edges_ = 0;
     std::int64_t rebuilds_ = 0;
     std::int64_t built_at_step_ = 0;

@@ -223,15 +223,31 @@ void write_vtu(const std::filesystem::path& path, const VtkMesh& mesh) {
     write_vtu(path, mesh, VtkEncoding::raw);
 }
 
-void write_vtu(const std::filesystem::path& path, const VtkMesh& mesh, VtkEncoding encoding) {
+namespace {
+
+enum class VtkGrid { unstructured, poly_data };
+
+/// One writer for both file kinds: an UnstructuredGrid has <Cells> (connectivity, offsets,
+/// types), a PolyData its polygons in <Polys> (connectivity, offsets).
+void write_grid(const std::filesystem::path& path, const VtkMesh& mesh, VtkEncoding encoding,
+                VtkGrid grid) {
     validate(mesh);
+    const bool poly = grid == VtkGrid::poly_data;
+    if (poly)
+        for (std::size_t c = 0; c < mesh.types.size(); ++c)
+            if (mesh.types[c] != vtk_triangle && mesh.types[c] != vtk_quad &&
+                mesh.types[c] != vtk_polygon)
+                throw std::invalid_argument("VTK poly data: cell " + std::to_string(c) +
+                                            " has type " + std::to_string(int{mesh.types[c]}) +
+                                            ", expected a triangle, quad or polygon");
+    const char* type = poly ? "PolyData" : "UnstructuredGrid";
     VtuWriter w(encoding);
-    std::string xml = "<?xml version=\"1.0\"?>\n"
-                      "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" "
-                      "byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
-                      "  <UnstructuredGrid>\n";
+    std::string xml = std::string("<?xml version=\"1.0\"?>\n<VTKFile type=\"") + type +
+                      "\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n" +
+                      "  <" + type + ">\n";
     xml += "    <Piece NumberOfPoints=\"" + std::to_string(mesh.points.size()) +
-           "\" NumberOfCells=\"" + std::to_string(mesh.cell_count()) + "\">\n";
+           (poly ? "\" NumberOfPolys=\"" : "\" NumberOfCells=\"") +
+           std::to_string(mesh.cell_count()) + "\">\n";
     const std::string pad = "        ";
     auto section = [&](const char* tag, const std::vector<VtkArray>& arrays) {
         if (arrays.empty())
@@ -248,7 +264,8 @@ void write_vtu(const std::filesystem::path& path, const VtkMesh& mesh, VtkEncodi
                  {"Float64", "Points", 3, mesh.points.empty() ? nullptr : mesh.points[0].data(),
                   3 * mesh.points.size(), sizeof(double)},
                  pad);
-    xml += "      </Points>\n      <Cells>\n";
+    const char* cells = poly ? "Polys" : "Cells";
+    xml += std::string("      </Points>\n      <") + cells + ">\n";
     w.data_array(xml,
                  {"Int64", "connectivity", 1, mesh.connectivity.data(), mesh.connectivity.size(),
                   sizeof(std::int64_t)},
@@ -257,8 +274,9 @@ void write_vtu(const std::filesystem::path& path, const VtkMesh& mesh, VtkEncodi
         xml,
         {"Int64", "offsets", 1, mesh.offsets.data(), mesh.offsets.size(), sizeof(std::int64_t)},
         pad);
-    w.data_array(xml, {"UInt8", "types", 1, mesh.types.data(), mesh.types.size(), 1}, pad);
-    xml += "      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n";
+    if (!poly)
+        w.data_array(xml, {"UInt8", "types", 1, mesh.types.data(), mesh.types.size(), 1}, pad);
+    xml += std::string("      </") + cells + ">\n    </Piece>\n  </" + type + ">\n";
 
     AtomicFile f(path);
     auto& out = f.stream();
@@ -266,6 +284,20 @@ void write_vtu(const std::filesystem::path& path, const VtkMesh& mesh, VtkEncodi
     w.write_appended(out);
     out << "</VTKFile>\n";
     f.commit();
+}
+
+} // namespace
+
+void write_vtu(const std::filesystem::path& path, const VtkMesh& mesh, VtkEncoding encoding) {
+    write_grid(path, mesh, encoding, VtkGrid::unstructured);
+}
+
+void write_vtp(const std::filesystem::path& path, const VtkMesh& mesh, VtkEncoding encoding) {
+    write_grid(path, mesh, encoding, VtkGrid::poly_data);
+}
+
+void write_vtp(const std::filesystem::path& path, const VtkMesh& mesh) {
+    write_vtp(path, mesh, VtkEncoding::raw);
 }
 
 PvdSeries::PvdSeries(std::filesystem::path pvd_path) : path_(std::move(pvd_path)) {}

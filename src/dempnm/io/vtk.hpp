@@ -1,5 +1,6 @@
 #pragma once
-// Our own VTK XML writer (no libvtk): UnstructuredGrid .vtu files and .pvd time series.
+// Our own VTK XML writer (no libvtk): UnstructuredGrid .vtu, PolyData .vtp (surfaces) and .pvd
+// time series.
 // Format (style anchors C6): XML VTK 1.0, byte_order="LittleEndian", header_type="UInt64", every
 // DataArray format="appended" in one <AppendedData encoding="raw"> section, each block a UInt64
 // byte count followed by the data. Float64 points and data, Int64 connectivity/offsets, UInt8
@@ -64,6 +65,10 @@ void validate(const VtkMesh& mesh);
 /// Write `mesh` as an UnstructuredGrid .vtu (atomic write).
 void write_vtu(const std::filesystem::path& path, const VtkMesh& mesh);
 void write_vtu(const std::filesystem::path& path, const VtkMesh& mesh, VtkEncoding encoding);
+/// Write a surface `mesh` (triangles, quads, polygons only; else std::invalid_argument) as a
+/// PolyData .vtp with its cells in <Polys> (atomic write).
+void write_vtp(const std::filesystem::path& path, const VtkMesh& mesh);
+void write_vtp(const std::filesystem::path& path, const VtkMesh& mesh, VtkEncoding encoding);
 
 /// A .pvd collection: one <DataSet timestep="..." group="" part="0" file="..."/> per add().
 class PvdSeries {

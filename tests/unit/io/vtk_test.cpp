@@ -328,6 +328,33 @@ TEST_F(VtkTest, AsciiRoundTripIsExact) {
     expect_round_trip(m, r);
 }
 
+TEST_F(VtkTest, PolyDataRoundTripKeepsTheSurface) {
+    // A triangle and a quad sharing an edge (the membrane's facets and platen strips).
+    VtkMesh m;
+    m.points = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(1, 1, 0.5), Vec3(0.5, 2, 1)};
+    m.add_cell(vtk_triangle, {0, 1, 2});
+    m.add_cell(vtk_quad, {1, 3, 4, 2});
+    m.cell_data.push_back(scalar_array("strip", {0.0, 1.0}));
+    m.point_data.push_back(scalar_array("id", {0, 1, 2, 3, 4}));
+    const fs::path p = dir_ / "membrane_000000.vtp";
+    write_vtp(p, m);
+    const ReadVtu r = read_vtu(p);
+    EXPECT_EQ(r.file_attrs.at("type"), "PolyData");
+    EXPECT_EQ(r.piece_attrs.at("NumberOfPoints"), "5");
+    EXPECT_EQ(r.piece_attrs.at("NumberOfPolys"), "2");
+    EXPECT_TRUE(same_bits(r.values<double>("Points", "Points"), flatten(m.points)));
+    EXPECT_TRUE(same_bits(r.values<std::int64_t>("Polys", "connectivity"), m.connectivity));
+    EXPECT_TRUE(same_bits(r.values<std::int64_t>("Polys", "offsets"), m.offsets));
+    EXPECT_THROW(r.get("Polys", "types"), std::exception) << "poly data has no types array";
+    EXPECT_TRUE(same_bits(r.values<double>("CellData", "strip"), m.cell_data[0].values));
+    // Only surface cells can be polygons of a PolyData.
+    VtkMesh bad = m;
+    bad.add_cell(vtk_line, {3, 4});
+    bad.cell_data[0].values.push_back(0.0);
+    EXPECT_THROW(write_vtp(dir_ / "bad.vtp", bad), std::invalid_argument);
+    EXPECT_EQ(listing(), std::vector<std::string>{"membrane_000000.vtp"});
+}
+
 TEST_F(VtkTest, PointCloudHasOneVertexPerPoint) {
     const std::vector<Vec3> pts = {Vec3(1, 2, 3), Vec3(4, 5, 6), Vec3(-7, 8.5, 9)};
     VtkMesh m = point_cloud(pts);
