@@ -6,9 +6,9 @@ Usage: /usr/bin/python3 tools/plot/plot_study.py STUDY_DIR
 Reads STUDY_DIR/swrc/swrc.csv, STUDY_DIR/summary.json and STUDY_DIR/tables/*.csv and writes
 STUDY_DIR/plots/: fig1_swrc.png (drying and main wetting, the air-entry suction),
 fig2_deviator_stress.png and fig3_volumetric_strain.png (one panel per suction, as the paper),
-strength_suction.png (peak and critical q against s), fig4_chi_saturation.png (chi from contact
-stresses against S_r with the chi = S_r line), fig5_chi_fit.png (chi from strength against s_e/s,
-the fit and Khalili & Khabbaz's 0.55).
+strength_suction.png (peak and critical q against s, with the q noise, |σ_cap,r| and s·β̄),
+fig4_chi_saturation.png (chi from contact stresses against S_r with the chi = S_r line),
+fig5_chi_fit.png (chi from strength against s_e/s, the fit and Khalili & Khabbaz's 0.55).
 """
 import csv
 import json
@@ -110,11 +110,20 @@ def fig_strength(d, out, summary):
     r = rows(os.path.join(d, "tables", "strength_suction.csv"))
     s = [num(x["suction_Pa"]) / 1e3 for x in r]
     fig, ax = plt.subplots(figsize=(6.5, 4.2))
-    ax.plot(s, [num(x["peak_deviator_stress_Pa"]) / 1e3 for x in r], "o-", label="peak")
+    peak = [num(x["peak_deviator_stress_Pa"]) / 1e3 for x in r]
+    noise = [2 * num(x.get("deviator_stress_noise_Pa")) / 1e3 for x in r]
+    if any(math.isfinite(n) for n in noise):
+        ax.errorbar(s, peak, yerr=[n if math.isfinite(n) else 0 for n in noise], fmt="o-",
+                    capsize=3, label="peak (bars: ±2σ of q noise)")
+    else:
+        ax.plot(s, peak, "o-", label="peak")
     ax.plot(s, [num(x["critical_deviator_stress_Pa"]) / 1e3 for x in r], "s--", label="critical state")
     cap = [abs(num(x.get("consolidation_capillary_radial_stress_Pa"))) / 1e3 for x in r]
     if any(math.isfinite(c) and c > 0 for c in cap):
         ax.plot(s, cap, "d:", color="C4", label="|σ_cap,r| at consolidation (≈ χ s)")
+    sb = [num(x.get("suction_times_mean_beta_Pa")) / 1e3 for x in r]
+    if any(math.isfinite(c) and c > 0 for c in sb):
+        ax.plot(s, sb, "v-.", color="C5", label="s·β̄ at consolidation (network)")
     smax = summary.get("suction_of_max_peak_strength_Pa")
     if smax is not None:
         ax.axvline(smax / 1e3, color="0.5", lw=0.8, ls=":")
@@ -125,7 +134,7 @@ def fig_strength(d, out, summary):
     ax.set_ylabel("deviator stress q [kPa]")
     ax.set_title("Strength against suction (paper: largest near 40 kPa)")
     ax.grid(alpha=0.3)
-    ax.legend()
+    ax.legend(fontsize=7, framealpha=0.6, loc="center right")
     save(fig, os.path.join(out, "strength_suction.png"))
 
 

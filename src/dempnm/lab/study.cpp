@@ -188,6 +188,35 @@ double test_axial_strain(const std::filesystem::path& dir) {
     return 0.0;
 }
 
+double deviator_stress_noise(const std::vector<CurvePoint>& curve, double window) {
+    if (curve.size() < 4)
+        return nan;
+    const double end = curve.back().axial_strain;
+    std::size_t first = curve.size() - 4;
+    while (first > 0 && curve[first - 1].axial_strain >= end - window)
+        --first;
+    const double m = static_cast<double>(curve.size() - first);
+    double sx = 0, sy = 0;
+    for (std::size_t k = first; k < curve.size(); ++k) {
+        sx += curve[k].axial_strain;
+        sy += curve[k].deviator_stress;
+    }
+    const double mx = sx / m, my = sy / m;
+    double sxx = 0, sxy = 0;
+    for (std::size_t k = first; k < curve.size(); ++k) {
+        const double dx = curve[k].axial_strain - mx;
+        sxx += dx * dx;
+        sxy += dx * (curve[k].deviator_stress - my);
+    }
+    const double slope = sxx > 0.0 ? sxy / sxx : 0.0;
+    double rss = 0.0;
+    for (std::size_t k = first; k < curve.size(); ++k) {
+        const double r = curve[k].deviator_stress - my - slope * (curve[k].axial_strain - mx);
+        rss += r * r;
+    }
+    return std::sqrt(rss / (m - 2.0));
+}
+
 StudyTest read_test(const std::filesystem::path& dir, double suction, const std::string& folder) {
     const auto file = dir / "summary.json";
     const io::JsonValue j = io::read_json_file(file);
@@ -217,6 +246,7 @@ StudyTest read_test(const std::filesystem::path& dir, double suction, const std:
     t.max_dilatancy = j.number_at("max_dilatancy");
     t.consolidation_capillary_radial_stress =
         j.number_at("consolidation.capillary_radial_stress_Pa");
+    t.consolidation_mean_beta = j.number_at("consolidation.mean_beta");
     t.wall_seconds = j.number_at("wall_seconds");
     const double steps = j.number_at("steps");
     t.steps = std::isfinite(steps) ? static_cast<std::int64_t>(steps) : 0;
@@ -234,6 +264,10 @@ StudyTest read_test(const std::filesystem::path& dir, double suction, const std:
             cols.count("degree_of_saturation") ? cols["degree_of_saturation"][i] : nan;
         t.curve.push_back(p);
     }
+    double window = j.number_at("critical.window_axial_strain");
+    if (!(window > 0.0) && !t.curve.empty())
+        window = 0.25 * t.curve.back().axial_strain;
+    t.deviator_stress_noise = deviator_stress_noise(t.curve, window);
     return t;
 }
 
@@ -252,10 +286,21 @@ std::vector<std::pair<std::string, std::string>> study_figures() {
 
 namespace {
 
+/// A statement of the paper against this study: reproduced, not reproduced, or not resolved (the
+/// difference that decides it is within the noise of the tests, or too few tests to tell).
+enum class Outcome { reproduced, not_reproduced, unresolved };
+
 struct Verdict {
     std::string paper, ours, criterion;
-    bool reproduced = false;
+    Outcome outcome = Outcome::not_reproduced;
+    void set(bool reproduced) {
+        outcome = reproduced ? Outcome::reproduced : Outcome::not_reproduced;
+    }
 };
+
+double or_zero(double v) {
+    return std::isfinite(v) ? v : 0.0;
+}
 
 std::vector<Verdict> verdicts(const std::vector<StudyTest>& tests, const StudyAnalysis& a) {
     std::vector<Verdict> v;
@@ -264,23 +309,51 @@ std::vector<Verdict> verdicts(const std::vector<StudyTest>& tests, const StudyAn
                   "s_e = " + show(a.air_entry_suction / kPa, "%.1f") +
                       " kPa (tangent construction)",
                   "15 kPa ≤ s_e ≤ 25 kPa"};
-        d.reproduced = a.air_entry_suction >= 15 * kPa && a.air_entry_suction <= 25 * kPa;
+        d.set(a.air_entry_suction >= 15 * kPa && a.air_entry_suction <= 25 * kPa);
         v.push_back(d);
     }
     {
+        // Noise-aware: q_peak of each test is read off a fluctuating signal (its noise σ from
+        // deviator_stress_noise); the maximum counts as an interior one only if it stands above
+        // the tests at the smallest and the largest suction by more than 2 √(σ_max² + σ_end²).
         const double smax = a.suction_of_max_peak_strength;
-        bool interior = false;
-        if (!tests.empty()) {
-            const double qmax = a.max_peak_strength;
-            interior = tests.front().figures.peak_deviator_stress < qmax &&
-                       tests.back().figures.peak_deviator_stress < qmax;
-        }
+        const double qmax = a.max_peak_strength;
+        std::size_t imax = 0;
+        for (std::size_t i = 0; i < tests.size(); ++i)
+            if (tests[i].figures.peak_deviator_stress == qmax)
+                imax = i;
+        const auto margin = [&](std::size_t i) {
+            return 2.0 * std::hypot(or_zero(tests[i].deviator_stress_noise),
+                                    or_zero(tests[imax].deviator_stress_noise));
+        };
+        const auto q = [&](std::size_t i) { return tests[i].figures.peak_deviator_stress; };
+        const bool enough = tests.size() >= 3;
+        const bool interior = enough && imax > 0 && imax + 1 < tests.size();
+        const std::size_t last = tests.empty() ? 0 : tests.size() - 1;
+        const bool resolved = interior && qmax - q(0) > margin(0) && qmax - q(last) > margin(last);
+        // A maximum at an end is not resolved either if an interior test is within the noise.
+        bool end_within_noise = false;
+        if (enough && !interior)
+            for (std::size_t i = 1; i < last; ++i)
+                end_within_noise = end_within_noise || qmax - q(i) <= margin(i);
+        double noise = 0.0;
+        for (const auto& t : tests)
+            noise = std::max(noise, or_zero(t.deviator_stress_noise));
         Verdict d{"peak strength rises with suction to ≈ 40 kPa, then falls (Figs. 2, 5)",
-                  "largest q_peak = " + show(a.max_peak_strength / kPa, "%.1f") +
+                  "largest q_peak = " + show(qmax / kPa, "%.1f") +
                       " kPa at s = " + show(smax / kPa, "%.0f") + " kPa" +
-                      (interior ? ", lower on both sides" : ", not an interior maximum"),
-                  "maximum at 30–50 kPa with lower strength at the smallest and largest suction"};
-        d.reproduced = interior && smax >= 30 * kPa && smax <= 50 * kPa;
+                      (resolved   ? ", above both ends by more than the noise"
+                       : interior ? ", above the ends by less than the noise"
+                                  : ", not an interior maximum") +
+                      "; q noise up to ±" + show(noise / kPa, "%.1f") + " kPa",
+                  "maximum at 30–50 kPa, above the strength at the smallest and the largest "
+                  "suction by more than 2 √(σ_max² + σ_end²) (σ: each test's q noise)"};
+        if (resolved)
+            d.set(smax >= 30 * kPa && smax <= 50 * kPa);
+        else if ((interior || end_within_noise) || !enough)
+            d.outcome = Outcome::unresolved;
+        else
+            d.set(false);
         v.push_back(d);
     }
     {
@@ -290,8 +363,17 @@ std::vector<Verdict> verdicts(const std::vector<StudyTest>& tests, const StudyAn
                                  ", R² = " + show(a.fit.r2, "%.3f") + " over " +
                                  std::to_string(a.fit.used.size()) + " test(s)"
                            : "no fit (" + a.fit.note + ")",
-                  "|Ω − 0.55| ≤ 0.1"};
-        d.reproduced = a.fit.ok && std::abs(a.fit.omega - 0.55) <= 0.1;
+                  "|Ω − 0.55| ≤ 0.1 (not resolved: fewer than 3 points, or 0.55 within 2 "
+                  "standard errors)"};
+        if (!a.fit.ok)
+            d.set(false);
+        else if (std::abs(a.fit.omega - 0.55) <= 0.1)
+            d.set(true);
+        else if (a.fit.used.size() < 3 ||
+                 std::abs(a.fit.omega - 0.55) <= 2.0 * a.fit.omega_std_error)
+            d.outcome = Outcome::unresolved;
+        else
+            d.set(false);
         v.push_back(d);
     }
     {
@@ -308,7 +390,7 @@ std::vector<Verdict> verdicts(const std::vector<StudyTest>& tests, const StudyAn
                   "mean |χ − S_r| = " + show(mad, "%.3f") + " over " + std::to_string(n) +
                       " test(s) with s > 0",
                   "mean |χ − S_r| ≤ 0.1"};
-        d.reproduced = n > 0 && mad <= 0.1;
+        d.set(n > 0 && mad <= 0.1);
         v.push_back(d);
     }
     return v;
@@ -324,7 +406,8 @@ void write_study_outputs(const std::filesystem::path& dir, const std::vector<Stu
     std::string strength = "suction_Pa,degree_of_saturation,peak_deviator_stress_Pa,"
                            "critical_deviator_stress_Pa,peak_axial_strain,peak_friction_angle_deg,"
                            "critical_friction_angle_deg,critical_void_ratio,max_dilatancy,"
-                           "consolidation_capillary_radial_stress_Pa\n";
+                           "consolidation_capillary_radial_stress_Pa,consolidation_mean_beta,"
+                           "suction_times_mean_beta_Pa,deviator_stress_noise_Pa\n";
     std::string chi_sr = "suction_Pa,degree_of_saturation,chi_consolidation,chi_peak,chi_critical,"
                          "chi_strength\n";
     std::string chi_fit = "suction_Pa,air_entry_ratio,chi_strength,used_in_fit,chi_fit,"
@@ -339,7 +422,9 @@ void write_study_outputs(const std::filesystem::path& dir, const std::vector<Stu
                     num(t.peak_axial_strain) + "," + num(t.peak_friction_angle_deg) + "," +
                     num(t.critical_friction_angle_deg) + "," + num(t.critical_void_ratio) + "," +
                     num(t.max_dilatancy) + "," + num(t.consolidation_capillary_radial_stress) +
-                    "\n";
+                    "," + num(t.consolidation_mean_beta) + "," +
+                    num(t.suction * t.consolidation_mean_beta) + "," +
+                    num(t.deviator_stress_noise) + "\n";
         chi_sr += num(t.suction) + "," + num(f.degree_of_saturation) + "," +
                   num(a.chi_consolidation[i]) + "," + num(a.chi_peak[i]) + "," +
                   num(a.chi_critical[i]) + "," + num(a.chi_strength[i]) + "\n";
@@ -404,6 +489,8 @@ void write_study_outputs(const std::filesystem::path& dir, const std::vector<Stu
             .add("peak_axial_strain", t.peak_axial_strain)
             .add("peak_friction_angle_deg", t.peak_friction_angle_deg)
             .add("critical_void_ratio", t.critical_void_ratio)
+            .add("consolidation_mean_beta", t.consolidation_mean_beta)
+            .add("deviator_stress_noise_Pa", t.deviator_stress_noise)
             .add("steps", t.steps);
         tests_json += (i ? ",\n    " : "\n    ") + o.line();
     }
@@ -437,6 +524,7 @@ void write_study_outputs(const std::filesystem::path& dir, const std::vector<Stu
         "td,th{border:1px solid #bbb;padding:3px "
         "8px;text-align:right}th{background:#eee;text-align:center}"
         "td.l{text-align:left}.yes{color:#070;font-weight:bold}.no{color:#b00;font-weight:bold}"
+        ".un{color:#a60;font-weight:bold}"
         "img{max-width:100%;border:1px solid #ddd}pre{background:#f6f6f6;padding:8px;"
         "overflow:auto;max-height:30em;font-size:85%}</style></head><body>\n"
         "<h1>Suction-controlled triaxial study</h1>\n"
@@ -452,21 +540,30 @@ void write_study_outputs(const std::filesystem::path& dir, const std::vector<Stu
          "</th><th>criterion</th><th>verdict</th></tr>\n";
     const auto vs = verdicts(tests, a);
     std::string not_reproduced;
-    int reproduced = 0;
+    int reproduced = 0, unresolved = 0;
     for (const auto& v : vs) {
+        const char* cell = v.outcome == Outcome::reproduced   ? "yes>reproduced"
+                           : v.outcome == Outcome::unresolved ? "un>not resolved (within the noise)"
+                                                              : "no>NOT reproduced";
         h += "<tr><td class=l>" + html_escape(v.paper) + "</td><td class=l>" + html_escape(v.ours) +
-             "</td><td class=l>" + html_escape(v.criterion) +
-             "</td><td class=" + (v.reproduced ? "yes>reproduced" : "no>NOT reproduced") +
+             "</td><td class=l>" + html_escape(v.criterion) + "</td><td class=" + cell +
              "</td></tr>\n";
-        if (v.reproduced)
+        if (v.outcome == Outcome::reproduced)
             ++reproduced;
+        else if (v.outcome == Outcome::unresolved)
+            ++unresolved;
         else
             not_reproduced += "<li>" + html_escape(v.paper) +
                               ": not reproduced; this study gives " + html_escape(v.ours) +
                               ".</li>\n";
     }
     h += "</table>\n<p>" + std::to_string(reproduced) + " of " + std::to_string(vs.size()) +
-         " statements reproduced.</p>\n";
+         " statements reproduced";
+    if (unresolved > 0)
+        h += ", " + std::to_string(unresolved) +
+             " not resolved by this study (the difference that decides them is within the noise "
+             "of its tests: larger specimens or a slower shear would tell)";
+    h += ".</p>\n";
     if (!not_reproduced.empty())
         h += "<ul class=no>\n" + not_reproduced + "</ul>\n";
     if (!c.missing_suctions.empty()) {

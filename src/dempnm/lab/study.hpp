@@ -43,10 +43,21 @@ struct StudyTest {
            critical_friction_angle_deg = 0.0, critical_void_ratio = 0.0, max_dilatancy = 0.0;
     /// Radial capillary stress at the end of consolidation (|σ_cap,r| ≈ χ s; NaN if not given).
     double consolidation_capillary_radial_stress = 0.0;
+    /// Mean β at the end of consolidation (NaN for a dry test or when not given).
+    double consolidation_mean_beta = 0.0;
+    /// Fluctuation of q about its trend at the end of the test [Pa] (deviator_stress_noise).
+    double deviator_stress_noise = 0.0;
     double wall_seconds = 0.0;
     std::int64_t steps = 0;
     std::vector<CurvePoint> curve;
 };
+
+/// The fluctuation of q about its trend over the last `window` of axial strain (at least the last
+/// 4 points): the standard deviation of the residuals of a least-squares line through
+/// (ε_a, q) there, with n − 2 degrees of freedom [Pa]. The peak of a test is read off the same
+/// noisy signal, so two peaks closer than about 2 √(σ₁² + σ₂²) are not told apart. NaN for fewer
+/// than 4 points.
+double deviator_stress_noise(const std::vector<CurvePoint>& curve, double window);
 
 /// Read a finished test (summary.json and triaxial.csv of `dir`); throws InputError naming the
 /// file when a figure the study needs is missing.

@@ -240,6 +240,7 @@ struct ShearState {
     TriaxialRow consolidation;
     double consolidation_lw_radial = 0, equilibrium_reached = 0, consolidation_ufr = 0;
     double seating_stress = 0, seating_steps = 0, seating_reached = 0, seating_void_ratio = 0;
+    double consolidation_mean_beta = 0;
     std::vector<TriaxialRow> rows;
     std::string membrane, water;
 
@@ -247,10 +248,11 @@ struct ShearState {
         std::string b;
         put_bytes(b, state_version);
         put_bytes(b, step);
-        for (double v : {h0, v0, solid_volume, strain_rate, d50, density, next_output,
-                         next_checkpoint, next_snapshot, consolidation_seconds,
-                         consolidation_lw_radial, equilibrium_reached, consolidation_ufr,
-                         seating_stress, seating_steps, seating_reached, seating_void_ratio})
+        for (double v :
+             {h0, v0, solid_volume, strain_rate, d50, density, next_output, next_checkpoint,
+              next_snapshot, consolidation_seconds, consolidation_lw_radial, equilibrium_reached,
+              consolidation_ufr, seating_stress, seating_steps, seating_reached, seating_void_ratio,
+              consolidation_mean_beta})
             put_bytes(b, v);
         put_bytes(b, shear_start_step);
         put_bytes(b, consolidation_steps);
@@ -269,10 +271,11 @@ struct ShearState {
         if (get_bytes<std::uint32_t>(b, at, w) != state_version)
             throw InputError("triaxial.state: unknown version");
         const auto step = get_bytes<std::int64_t>(b, at, w);
-        for (double* v : {&h0, &v0, &solid_volume, &strain_rate, &d50, &density, &next_output,
-                          &next_checkpoint, &next_snapshot, &consolidation_seconds,
-                          &consolidation_lw_radial, &equilibrium_reached, &consolidation_ufr,
-                          &seating_stress, &seating_steps, &seating_reached, &seating_void_ratio})
+        for (double* v :
+             {&h0, &v0, &solid_volume, &strain_rate, &d50, &density, &next_output, &next_checkpoint,
+              &next_snapshot, &consolidation_seconds, &consolidation_lw_radial,
+              &equilibrium_reached, &consolidation_ufr, &seating_stress, &seating_steps,
+              &seating_reached, &seating_void_ratio, &consolidation_mean_beta})
             *v = get_bytes<double>(b, at, w);
         shear_start_step = get_bytes<std::int64_t>(b, at, w);
         consolidation_steps = get_bytes<std::int64_t>(b, at, w);
@@ -439,6 +442,7 @@ class Triaxial {
                                     (st_.d50 * std::sqrt(st_.density * s_.integrator.density_scale /
                                                          p_.confining_stress));
         st_.consolidation = measure();
+        st_.consolidation_mean_beta = water_ ? water_->mean_beta() : 0.0;
         st_.consolidation_steps = s_.step_count - start;
         st_.consolidation_seconds = t.seconds();
         st_.shear_start_step = s_.step_count;
@@ -614,6 +618,7 @@ class Triaxial {
         if (run_.has_suction) {
             j.add("suction_Pa", run_.suction);
             cons.add("degree_of_saturation", c.degree_of_saturation);
+            cons.add("mean_beta", st_.consolidation_mean_beta);
             if (s > 0.0)
                 cons.add("chi", (c.contact_radial_stress - c.radial_stress) / s);
             else
@@ -621,6 +626,7 @@ class Triaxial {
         } else {
             j.add_null("suction_Pa");
             cons.add_null("degree_of_saturation");
+            cons.add_null("mean_beta");
             cons.add_null("chi");
         }
         const std::int64_t shear_steps = s_.step_count - st_.shear_start_step;

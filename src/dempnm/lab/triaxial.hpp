@@ -39,6 +39,8 @@ class WaterCoupling {
     virtual Mat3 capillary_stress(const dem::System& s, double volume) const = 0;
     virtual double suction() const = 0;
     virtual double degree_of_saturation() const = 0;
+    /// Mean β over the particles (Eq. 2) of the last network update.
+    virtual double mean_beta() const = 0;
     /// Extra summary fields (network updates, their cost, mean beta...).
     virtual void report(io::JsonObject& into) const = 0;
     /// State for checkpoints (opaque bytes) and its restore.

@@ -25,6 +25,7 @@ class CapillaryWater : public WaterCoupling {
     Mat3 capillary_stress(const dem::System& s, double volume) const override;
     double suction() const override { return water_.options().suction; }
     double degree_of_saturation() const override { return water_.figures().degree_of_saturation; }
+    double mean_beta() const override { return water_.figures().mean_beta; }
     void report(io::JsonObject& into) const override;
     std::string save_state() const override { return water_.save_state(); }
     void load_state(const std::string& bytes, dem::System&) override { water_.load_state(bytes); }
