@@ -24,7 +24,7 @@ void set_swrc_specimen(ParamSet& sw, const dem::System& s, const std::filesystem
 /// The demonstration case: the study's schema with smaller defaults. What is reduced against the
 /// paper's study (20,258 spheres; 0–100 kPa in 9 tests; I = 1e-3; 20 % strain): 2,000 spheres,
 /// 6 suctions (0–60 kPa), I = 5e-3, 4 % axial strain (critical state over the last 1 %), and each
-/// consolidation stage capped at 40,000 steps.
+/// consolidation stage capped at 60,000 steps.
 std::vector<ParamSpec> run_schema() {
     std::vector<ParamSpec> out = study_schema();
     for (auto& spec : out) {
@@ -41,7 +41,9 @@ std::vector<ParamSpec> run_schema() {
         else if (spec.key == "triaxial.critical_window")
             spec.default_number = 0.01;
         else if (spec.key == "triaxial.consolidation_max_steps")
-            spec.default_number = 40000; // the membrane does not come to rest yet (issue 10)
+            // At 2,000 spheres the membrane comes to rest in about 43,000 steps of seating at the
+            // preparation stress and 47,000 of unloading to sigma_3; the cap bounds a slow stage.
+            spec.default_number = 60000;
     }
     return out;
 }

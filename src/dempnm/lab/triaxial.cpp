@@ -34,6 +34,9 @@ std::vector<ParamSpec> triaxial_schema() {
                    "flexible membrane, or the rigid mould servo-controlled to sigma_3"),
         number_param("triaxial.critical_window", "-", 0.05, 1e-4, 0.5,
                      "critical state = means over the last this much axial strain"),
+        number_param("triaxial.peak_window", "-", 0.005, 0.0, 0.5,
+                     "peak = the largest mean of q over this much axial strain (0 = the largest "
+                     "row)"),
         number_param("triaxial.output_strain_interval", "-", 0.002, 1e-6, 0.1,
                      "axial strain between rows of triaxial.csv"),
         number_param("triaxial.checkpoint_strain_interval", "-", 0.01, 1e-6, 1.0,
@@ -75,6 +78,7 @@ TriaxialParams triaxial_params(const ParamSet& p) {
     t.strain_rate = p.number("triaxial.strain_rate");
     t.lateral_boundary = p.text("triaxial.lateral_boundary");
     t.critical_window = p.number("triaxial.critical_window");
+    t.peak_window = p.number("triaxial.peak_window");
     t.output_strain_interval = p.number("triaxial.output_strain_interval");
     t.checkpoint_strain_interval = p.number("triaxial.checkpoint_strain_interval");
     t.snapshot_strain_interval = p.number("triaxial.snapshot_strain_interval");
@@ -128,40 +132,90 @@ double friction_angle_deg(double s1, double s3) {
 
 } // namespace
 
-TriaxialFigures triaxial_figures(const std::vector<TriaxialRow>& rows, double window) {
+namespace {
+
+/// The mean of every field of rows[a, b) (step: the last row's).
+TriaxialRow mean_of(const std::vector<TriaxialRow>& rows, std::size_t a, std::size_t b) {
+    TriaxialRow m;
+    double* const out[] = {&m.axial_strain,
+                           &m.volumetric_strain,
+                           &m.void_ratio,
+                           &m.deviator_stress,
+                           &m.mean_stress,
+                           &m.axial_stress,
+                           &m.radial_stress,
+                           &m.contact_axial_stress,
+                           &m.contact_radial_stress,
+                           &m.capillary_axial_stress,
+                           &m.capillary_radial_stress,
+                           &m.degree_of_saturation,
+                           &m.coordination,
+                           &m.mechanical_coordination,
+                           &m.fabric_anisotropy,
+                           &m.inertial_number};
+    for (std::size_t k = a; k < b; ++k) {
+        const TriaxialRow& r = rows[k];
+        const double in[] = {r.axial_strain,
+                             r.volumetric_strain,
+                             r.void_ratio,
+                             r.deviator_stress,
+                             r.mean_stress,
+                             r.axial_stress,
+                             r.radial_stress,
+                             r.contact_axial_stress,
+                             r.contact_radial_stress,
+                             r.capillary_axial_stress,
+                             r.capillary_radial_stress,
+                             r.degree_of_saturation,
+                             r.coordination,
+                             r.mechanical_coordination,
+                             r.fabric_anisotropy,
+                             r.inertial_number};
+        for (std::size_t q = 0; q < std::size(in); ++q)
+            *out[q] += in[q];
+    }
+    const double n = static_cast<double>(b - a);
+    for (double* v : out)
+        *v /= n;
+    m.step = rows[b - 1].step;
+    return m;
+}
+
+} // namespace
+
+TriaxialFigures triaxial_figures(const std::vector<TriaxialRow>& rows, double window,
+                                 double peak_window) {
     TriaxialFigures f;
     if (rows.empty())
         return f;
     for (const auto& r : rows)
-        if (r.deviator_stress > f.peak.deviator_stress || &r == &rows.front())
-            f.peak = r;
+        if (r.deviator_stress > f.raw_peak.deviator_stress || &r == &rows.front())
+            f.raw_peak = r;
+    // Peak: the largest windowed mean of q (rows within ± peak_window / 2 of a row's strain).
+    std::size_t lo = 0, hi = 0;
+    double best = -1e300;
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+        const double e = rows[k].axial_strain;
+        while (rows[lo].axial_strain < e - 0.5 * peak_window)
+            ++lo;
+        while (hi < rows.size() && rows[hi].axial_strain <= e + 0.5 * peak_window)
+            ++hi;
+        double sum = 0.0;
+        for (std::size_t q = lo; q < hi; ++q)
+            sum += rows[q].deviator_stress;
+        const double mean = sum / static_cast<double>(hi - lo);
+        if (mean > best) {
+            best = mean;
+            f.peak = mean_of(rows, lo, hi);
+            f.peak_rows = static_cast<int>(hi - lo);
+        }
+    }
     f.peak_friction_deg = friction_angle_deg(f.peak.axial_stress, f.peak.radial_stress);
-    const double end = rows.back().axial_strain;
-    int n = 0;
-    TriaxialRow& c = f.critical;
-    for (const auto& r : rows) {
-        if (r.axial_strain < end - window)
-            continue;
-        ++n;
-        c.axial_strain += r.axial_strain;
-        c.deviator_stress += r.deviator_stress;
-        c.axial_stress += r.axial_stress;
-        c.radial_stress += r.radial_stress;
-        c.void_ratio += r.void_ratio;
-        c.contact_radial_stress += r.contact_radial_stress;
-        c.mean_stress += r.mean_stress;
-    }
-    if (n > 0) {
-        const double k = 1.0 / n;
-        c.axial_strain *= k;
-        c.deviator_stress *= k;
-        c.axial_stress *= k;
-        c.radial_stress *= k;
-        c.void_ratio *= k;
-        c.contact_radial_stress *= k;
-        c.mean_stress *= k;
-    }
-    f.critical_friction_deg = friction_angle_deg(c.axial_stress, c.radial_stress);
+    std::size_t first = rows.size();
+    while (first > 0 && rows[first - 1].axial_strain >= rows.back().axial_strain - window)
+        --first;
+    f.critical = mean_of(rows, first, rows.size());
+    f.critical_friction_deg = friction_angle_deg(f.critical.axial_stress, f.critical.radial_stress);
     // −dε_v/dε_a: least-squares slope over windows of at least 1 % strain (and 3 rows).
     f.max_dilatancy = -1e300;
     for (std::size_t a = 0; a < rows.size(); ++a) {
@@ -581,7 +635,7 @@ class Triaxial {
     }
 
     io::JsonObject summary(double seconds) const {
-        const TriaxialFigures f = triaxial_figures(st_.rows, p_.critical_window);
+        const TriaxialFigures f = triaxial_figures(st_.rows, p_.critical_window, p_.peak_window);
         const auto& c = st_.consolidation;
         io::JsonObject peak, crit, cons, mem;
         peak.add("deviator_stress_Pa", f.peak.deviator_stress)
@@ -589,7 +643,11 @@ class Triaxial {
             .add("friction_angle_deg", f.peak_friction_deg)
             .add("contact_radial_stress_Pa", f.peak.contact_radial_stress)
             .add("volumetric_strain", f.peak.volumetric_strain)
-            .add("void_ratio", f.peak.void_ratio);
+            .add("void_ratio", f.peak.void_ratio)
+            .add("window_axial_strain", p_.peak_window)
+            .add("window_rows", f.peak_rows)
+            .add("raw_deviator_stress_Pa", f.raw_peak.deviator_stress)
+            .add("raw_axial_strain", f.raw_peak.axial_strain);
         crit.add("deviator_stress_Pa", f.critical.deviator_stress)
             .add("friction_angle_deg", f.critical_friction_deg)
             .add("void_ratio", f.critical.void_ratio)

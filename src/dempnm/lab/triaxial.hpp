@@ -55,6 +55,7 @@ struct TriaxialParams {
     double strain_rate = 0.0;                  ///< [1/s]; 0 = from the inertial number
     std::string lateral_boundary = "membrane"; ///< "membrane" | "cylinder"
     double critical_window = 0.05;             ///< of strain
+    double peak_window = 0.005;                ///< peak = largest mean of q over this much strain
     double output_strain_interval = 0.002;
     double checkpoint_strain_interval = 0.01;
     double snapshot_strain_interval = 0.02;        ///< ParaView snapshots (0 = start and end only)
@@ -82,12 +83,19 @@ struct TriaxialRow {
 std::string triaxial_csv_header();
 std::string triaxial_csv_row(const TriaxialRow& r);
 
-/// Peak, critical state and dilatancy of a curve (rows in strain order).
+/// Peak, critical state and dilatancy of a curve (rows in strain order). The peak is the largest
+/// mean of q over a window of `peak_window` axial strain centred on a row (the rows within
+/// ± peak_window / 2; every field of `peak` is that window's mean): the raw largest row of a
+/// fluctuating q overstates the strength by about the noise (on 500 spheres at I = 2.5e-3 by
+/// 15 kPa on 48). peak_window = 0 gives the raw largest row, which is always in `raw_peak`.
+/// The critical state is the mean over the last `critical_window` of axial strain.
 struct TriaxialFigures {
-    TriaxialRow peak, critical; ///< critical: means over the window
+    TriaxialRow peak, raw_peak, critical; ///< peak, critical: means over their windows
     double peak_friction_deg = 0, critical_friction_deg = 0, max_dilatancy = 0;
+    int peak_rows = 0; ///< rows in the peak's window
 };
-TriaxialFigures triaxial_figures(const std::vector<TriaxialRow>& rows, double critical_window);
+TriaxialFigures triaxial_figures(const std::vector<TriaxialRow>& rows, double critical_window,
+                                 double peak_window);
 
 /// What the command line gives besides the case file.
 struct TriaxialRun {
