@@ -29,8 +29,12 @@ template <class T> T get(const std::string& in, std::size_t& at) {
 
 void Membrane::attach(dem::System& s, std::size_t bottom, std::size_t top) {
     reattach(s, bottom, top);
-    s.cylinders.clear();
     dem::CylinderWall c;
+    if (!s.cylinders.empty()) { // keep the mould's axis: the specimen's axis
+        c.cx = s.cylinders[0].cx;
+        c.cy = s.cylinders[0].cy;
+    }
+    s.cylinders.clear();
     c.name = "failsafe";
     c.control = dem::WallControl::velocity;
     c.radius = 0.0; // placed at the first rebuild

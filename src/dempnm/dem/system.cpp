@@ -145,7 +145,8 @@ void System::refresh_capillary() {
         const double* pv = edge ? capillary_pairs.find(particles.id[a], particles.id[b]) : nullptr;
         const double beta =
             contact_beta(capillary.rule, rad[a], rad[b], ba, bb, pv != nullptr, pv ? *pv : 0.0);
-        pairs.capillary_base[k] = capillary_force(capillary.suction, std::min(rad[a], rad[b]), beta);
+        pairs.capillary_base[k] =
+            capillary_force(capillary.suction, std::min(rad[a], rad[b]), beta);
     }
 }
 
@@ -651,6 +652,11 @@ double System::integrate_range(std::size_t p_first, std::size_t p_last) {
     const double scale = integrator.density_scale;
     const double gx = integrator.gravity.x(), gy = integrator.gravity.y(),
                  gz = integrator.gravity.z();
+    const double lx = integrator.damping_strain_rate.x(), ly = integrator.damping_strain_rate.y(),
+                 lz = integrator.damping_strain_rate.z();
+    const double ox = integrator.damping_origin.x(), oy = integrator.damping_origin.y(),
+                 oz = integrator.damping_origin.z();
+    const bool affine = lx != 0.0 || ly != 0.0 || lz != 0.0;
     const double h = dt;
     double max_d2 = 0.0;
     for (std::size_t p = p_first; p < p_last; ++p) {
@@ -693,9 +699,16 @@ double System::integrate_range(std::size_t p_first, std::size_t p_last) {
         if (!fixed[p]) {
             const double hm = h / (m * scale);
             const double hi = h / (inertia[p] * scale);
-            vx += hm * damped(fx, vx, alpha);
-            vy += hm * damped(fy, vy, alpha);
-            vz += hm * damped(fz, vz, alpha);
+            if (affine) {
+                // Damp the motion relative to the affine field only.
+                vx += hm * damped(fx, vx - lx * (pos[o] - ox), alpha);
+                vy += hm * damped(fy, vy - ly * (pos[o + 1] - oy), alpha);
+                vz += hm * damped(fz, vz - lz * (pos[o + 2] - oz), alpha);
+            } else {
+                vx += hm * damped(fx, vx, alpha);
+                vy += hm * damped(fy, vy, alpha);
+                vz += hm * damped(fz, vz, alpha);
+            }
             vel[o] = vx;
             vel[o + 1] = vy;
             vel[o + 2] = vz;

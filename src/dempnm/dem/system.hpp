@@ -21,6 +21,15 @@ struct IntegratorParams {
     double timestep_safety = 0.8; ///< dt = safety · min sqrt(m/K) [-]
     double fixed_timestep = 0.0;  ///< > 0: use this dt [s] instead of the automatic one
     int timestep_interval = 100;  ///< steps between automatic timestep updates
+    /// Local damping acts on the velocity relative to the affine field
+    /// v_ref(x) = damping_strain_rate ∘ (x − damping_origin) (component-wise product: a diagonal
+    /// velocity gradient), not on the velocity itself. Zero (the default): the plain velocity.
+    /// A specimen sheared at a constant rate moves as a whole; damping its mean motion would be a
+    /// drag proportional to the force fluctuations that the boundary, not the contacts, carries
+    /// (measured: the platen stress 15 kPa above the contacts' Love–Weber stress at q ≈ 46 kPa).
+    /// Set by the driver (lab/triaxial); not state of the System, so checkpoints skip it.
+    Vec3 damping_strain_rate = Vec3::Zero();
+    Vec3 damping_origin = Vec3::Zero();
 };
 
 struct NeighbourParams {

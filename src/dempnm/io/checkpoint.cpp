@@ -28,7 +28,9 @@ static_assert(sizeof(dem::CylinderWall) == 232, "CylinderWall changed: update io
 static_assert(sizeof(dem::ContactParams) == 24, "ContactParams changed: update io/checkpoint.cpp");
 static_assert(sizeof(dem::WallContactParams) == 24,
               "WallContactParams changed: update io/checkpoint.cpp");
-static_assert(sizeof(dem::IntegratorParams) == 64,
+// IntegratorParams::damping_strain_rate / damping_origin are set by the driver before each chunk
+// (lab/triaxial keeps what it needs in its own state): not saved.
+static_assert(sizeof(dem::IntegratorParams) == 112,
               "IntegratorParams changed: update io/checkpoint.cpp");
 // NeighbourParams::parallel_min_items is a tuning knob that does not change results: not saved.
 static_assert(sizeof(dem::NeighbourParams) == 24,
@@ -37,7 +39,7 @@ static_assert(sizeof(dem::NeighbourParams) == 24,
 // recomputed from the radii when zero) and public non-state (profile_phases, phase_seconds,
 // the parallel_min_items knob): a new one must
 // either be saved here or be scratch that is rebuilt or zero between steps.
-static_assert(sizeof(dem::System) == 1000, "System changed: update io/checkpoint.cpp");
+static_assert(sizeof(dem::System) == 1048, "System changed: update io/checkpoint.cpp");
 #endif
 
 constexpr std::array<char, 8> magic = {'D', 'E', 'M', 'P', 'N', 'M', 'C', 'K'};

@@ -30,6 +30,10 @@ std::vector<ParamSpec> triaxial_schema() {
                      "I = rate d50 sqrt(rho/sigma_3) setting the strain rate"),
         number_param("triaxial.strain_rate", "1/s", 0.0, 0.0, 1e9,
                      "axial strain rate; 0 = from the inertial number"),
+        text_param("triaxial.damping_reference", "affine", {"affine", "rest"},
+                   "shear: local damping of the velocity relative to the specimen's affine "
+                   "deformation (affine) or of the velocity itself (rest: a drag on the whole "
+                   "specimen's motion that the platens carry)"),
         text_param("triaxial.lateral_boundary", "membrane", {"membrane", "cylinder"},
                    "flexible membrane, or the rigid mould servo-controlled to sigma_3"),
         number_param("triaxial.critical_window", "-", 0.05, 1e-4, 0.5,
@@ -79,6 +83,7 @@ TriaxialParams triaxial_params(const ParamSet& p) {
     t.lateral_boundary = p.text("triaxial.lateral_boundary");
     t.critical_window = p.number("triaxial.critical_window");
     t.peak_window = p.number("triaxial.peak_window");
+    t.damping_reference = p.text("triaxial.damping_reference");
     t.output_strain_interval = p.number("triaxial.output_strain_interval");
     t.checkpoint_strain_interval = p.number("triaxial.checkpoint_strain_interval");
     t.snapshot_strain_interval = p.number("triaxial.snapshot_strain_interval");
@@ -295,6 +300,7 @@ struct ShearState {
     double consolidation_lw_radial = 0, equilibrium_reached = 0, consolidation_ufr = 0;
     double seating_stress = 0, seating_steps = 0, seating_reached = 0, seating_void_ratio = 0;
     double consolidation_mean_beta = 0;
+    double radial_rate = 0, last_cross_section = 0; ///< affine damping reference (shear)
     std::vector<TriaxialRow> rows;
     std::string membrane, water;
 
@@ -302,11 +308,26 @@ struct ShearState {
         std::string b;
         put_bytes(b, state_version);
         put_bytes(b, step);
-        for (double v :
-             {h0, v0, solid_volume, strain_rate, d50, density, next_output, next_checkpoint,
-              next_snapshot, consolidation_seconds, consolidation_lw_radial, equilibrium_reached,
-              consolidation_ufr, seating_stress, seating_steps, seating_reached, seating_void_ratio,
-              consolidation_mean_beta})
+        for (double v : {h0,
+                         v0,
+                         solid_volume,
+                         strain_rate,
+                         d50,
+                         density,
+                         next_output,
+                         next_checkpoint,
+                         next_snapshot,
+                         consolidation_seconds,
+                         consolidation_lw_radial,
+                         equilibrium_reached,
+                         consolidation_ufr,
+                         seating_stress,
+                         seating_steps,
+                         seating_reached,
+                         seating_void_ratio,
+                         consolidation_mean_beta,
+                         radial_rate,
+                         last_cross_section})
             put_bytes(b, v);
         put_bytes(b, shear_start_step);
         put_bytes(b, consolidation_steps);
@@ -325,11 +346,26 @@ struct ShearState {
         if (get_bytes<std::uint32_t>(b, at, w) != state_version)
             throw InputError("triaxial.state: unknown version");
         const auto step = get_bytes<std::int64_t>(b, at, w);
-        for (double* v :
-             {&h0, &v0, &solid_volume, &strain_rate, &d50, &density, &next_output, &next_checkpoint,
-              &next_snapshot, &consolidation_seconds, &consolidation_lw_radial,
-              &equilibrium_reached, &consolidation_ufr, &seating_stress, &seating_steps,
-              &seating_reached, &seating_void_ratio, &consolidation_mean_beta})
+        for (double* v : {&h0,
+                          &v0,
+                          &solid_volume,
+                          &strain_rate,
+                          &d50,
+                          &density,
+                          &next_output,
+                          &next_checkpoint,
+                          &next_snapshot,
+                          &consolidation_seconds,
+                          &consolidation_lw_radial,
+                          &equilibrium_reached,
+                          &consolidation_ufr,
+                          &seating_stress,
+                          &seating_steps,
+                          &seating_reached,
+                          &seating_void_ratio,
+                          &consolidation_mean_beta,
+                          &radial_rate,
+                          &last_cross_section})
             *v = get_bytes<double>(b, at, w);
         shear_start_step = get_bytes<std::int64_t>(b, at, w);
         consolidation_steps = get_bytes<std::int64_t>(b, at, w);
@@ -504,6 +540,8 @@ class Triaxial {
         st_.next_checkpoint = p_.checkpoint_strain_interval;
         st_.next_snapshot = 0.0;
         st_.rows.clear();
+        st_.radial_rate = 0.5 * st_.strain_rate; // isochoric start: ε̇_r = ε̇_a / 2
+        st_.last_cross_section = boundary_.cross_section(s_);
         start_shear();
     }
 
@@ -518,6 +556,35 @@ class Triaxial {
         auto& bottom = s_.planes[SpecimenBoundary::bottom];
         bottom.control = dem::WallControl::velocity;
         bottom.velocity = Vec3::Zero();
+    }
+
+    /// The affine field of the shear: v_z = v_top (z − z_bottom) / H (bottom fixed), v_r = ε̇_r r
+    /// about the specimen axis, ε̇_r from the rate of change of the cross-section V/H over the
+    /// past chunks (follow_radial_rate).
+    void set_damping_reference() {
+        auto& in = s_.integrator;
+        if (p_.damping_reference != "affine") {
+            in.damping_strain_rate = in.damping_origin = Vec3::Zero();
+            return;
+        }
+        const auto& top = s_.planes[SpecimenBoundary::top];
+        const auto& bottom = s_.planes[SpecimenBoundary::bottom];
+        const double h = boundary_.height(s_);
+        const double axial = h > 0.0 ? top.velocity.z() / h : 0.0;
+        in.damping_strain_rate = Vec3(st_.radial_rate, st_.radial_rate, axial);
+        const auto& axis = s_.cylinders.at(0);
+        in.damping_origin = Vec3(axis.cx, axis.cy, bottom.point.z());
+    }
+
+    /// ε̇_r = ½ d ln(V/H)/dt, smoothed over about ten chunks (deterministic, in the state).
+    void follow_radial_rate(std::int64_t steps) {
+        const double a = boundary_.cross_section(s_);
+        if (st_.last_cross_section > 0.0 && a > 0.0 && steps > 0) {
+            const double rate =
+                0.5 * std::log(a / st_.last_cross_section) / (static_cast<double>(steps) * s_.dt);
+            st_.radial_rate = 0.9 * st_.radial_rate + 0.1 * rate;
+        }
+        st_.last_cross_section = a;
     }
 
     void checkpoint() {
@@ -599,8 +666,10 @@ class Triaxial {
                 if (left < static_cast<double>(n))
                     n = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(left)));
             }
+            set_damping_reference();
             s_.run(n);
             boundary_.after_chunk(s_);
+            follow_radial_rate(n);
             const double ea = axial_strain();
             if (water_)
                 water_->after_chunk(s_, ea);

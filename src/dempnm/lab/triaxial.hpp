@@ -56,6 +56,9 @@ struct TriaxialParams {
     std::string lateral_boundary = "membrane"; ///< "membrane" | "cylinder"
     double critical_window = 0.05;             ///< of strain
     double peak_window = 0.005;                ///< peak = largest mean of q over this much strain
+    /// "affine": in shear, local damping acts on the velocity relative to the specimen's affine
+    /// deformation field (dem::IntegratorParams::damping_strain_rate); "rest": on the velocity.
+    std::string damping_reference = "affine";
     double output_strain_interval = 0.002;
     double checkpoint_strain_interval = 0.01;
     double snapshot_strain_interval = 0.02;        ///< ParaView snapshots (0 = start and end only)
