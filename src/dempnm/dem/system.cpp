@@ -745,8 +745,9 @@ void System::update_walls() {
         if (c.control == WallControl::servo) {
             const double target = c.servo.target_stress * c.area();
             const double gain = c.servo.gain / (std::max(c.stiffness, kn) * dt);
-            c.radial_velocity = -std::clamp(gain * (target - c.radial_force), -c.servo.max_speed,
-                                            c.servo.max_speed);
+            c.radial_velocity =
+                c.servo_feed_velocity -
+                std::clamp(gain * (target - c.radial_force), -c.servo.max_speed, c.servo.max_speed);
         }
         c.radius += dt * c.radial_velocity;
     }

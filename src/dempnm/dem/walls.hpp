@@ -36,9 +36,9 @@ struct PlaneWall {
     Servo servo{};
     double area = 0.0; ///< loaded area [m²] used for the servo target and the wall stress
     // Results of the last step:
-    Vec3 force = Vec3::Zero();  ///< total force of the particles on the wall [N]
-    double normal_force = 0.0;  ///< compressive force along −normal [N]
-    double stiffness = 0.0;     ///< Σ kn of its contacts [N/m]
+    Vec3 force = Vec3::Zero(); ///< total force of the particles on the wall [N]
+    double normal_force = 0.0; ///< compressive force along −normal [N]
+    double stiffness = 0.0;    ///< Σ kn of its contacts [N/m]
     int contact_count = 0;
     Vec3 displacement_since_build = Vec3::Zero();
     WallContacts contacts;
@@ -50,12 +50,17 @@ struct PlaneWall {
 /// Inner surface of a vertical cylinder: particles are inside. The axis is parallel to z.
 struct CylinderWall {
     std::string name = "mould";
-    double cx = 0.0, cy = 0.0; ///< axis position [m]
-    double radius = 1.0;       ///< [m]
+    double cx = 0.0, cy = 0.0;    ///< axis position [m]
+    double radius = 1.0;          ///< [m]
     double radial_velocity = 0.0; ///< dR/dt [m/s]
     WallControl control = WallControl::velocity;
     Servo servo{};
     double height = 0.0; ///< loaded height [m] for the servo target and the wall stress
+    /// Servo feed-forward [m/s], outward positive: the servo's speed is this plus G (F − F_target).
+    /// A proportional servo that must follow a moving specimen lags by the force that makes its
+    /// speed (measured in a dilating triaxial shear: σ_r 13.6 kPa for a 10 kPa target); the
+    /// driver that knows the specimen's rate sets it. Set before each chunk, not saved.
+    double servo_feed_velocity = 0.0;
     // Results of the last step:
     double radial_force = 0.0; ///< Σ outward normal force of the particles [N]
     double stiffness = 0.0;

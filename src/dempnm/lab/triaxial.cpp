@@ -565,6 +565,8 @@ class Triaxial {
         auto& in = s_.integrator;
         if (p_.damping_reference != "affine") {
             in.damping_strain_rate = in.damping_origin = Vec3::Zero();
+            if (!membrane())
+                s_.cylinders.at(0).servo_feed_velocity = 0.0;
             return;
         }
         const auto& top = s_.planes[SpecimenBoundary::top];
@@ -572,8 +574,12 @@ class Triaxial {
         const double h = boundary_.height(s_);
         const double axial = h > 0.0 ? top.velocity.z() / h : 0.0;
         in.damping_strain_rate = Vec3(st_.radial_rate, st_.radial_rate, axial);
-        const auto& axis = s_.cylinders.at(0);
+        auto& axis = s_.cylinders.at(0);
         in.damping_origin = Vec3(axis.cx, axis.cy, bottom.point.z());
+        // The rigid servo cylinder follows the same radial rate (feed-forward), its servo
+        // corrects the stress.
+        if (!membrane())
+            axis.servo_feed_velocity = st_.radial_rate * axis.radius;
     }
 
     /// ε̇_r = ½ d ln(V/H)/dt, smoothed over about ten chunks (deterministic, in the state).

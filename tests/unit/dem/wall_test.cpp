@@ -196,4 +196,27 @@ TEST(Walls, ServoCylinderReachesTargetStress) {
     }
 }
 
+TEST(Walls, ServoCylinderFeedForwardAddsToTheServoSpeed) {
+    // One sphere on the axis, far from the mould: no contact force, so the servo closes in at its
+    // speed cap; the feed-forward velocity (outward positive) adds to it.
+    auto make = [](double feed) {
+        System s;
+        dempnm::test::use_soft_material(s);
+        s.particles.add(Vec3(0.0, 0.0, 5e-3), 1e-3, 2650.0, 0);
+        s.integrator.fixed_timestep = 1e-6;
+        CylinderWall mould;
+        mould.radius = 1e-2;
+        mould.height = 1e-2;
+        mould.control = WallControl::servo;
+        mould.servo.target_stress = 1e3;
+        mould.servo.max_speed = 1e-3;
+        mould.servo_feed_velocity = feed;
+        s.cylinders.push_back(mould);
+        s.run(100);
+        return s.cylinders[0].radius;
+    };
+    EXPECT_NEAR(make(0.0), 1e-2 - 100 * 1e-6 * 1e-3, 1e-15);
+    EXPECT_NEAR(make(4e-3), 1e-2 + 100 * 1e-6 * (4e-3 - 1e-3), 1e-15);
+}
+
 } // namespace
