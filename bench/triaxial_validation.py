@@ -9,16 +9,21 @@ phi'_cs, the dilation, steps, wall time) and checks:
   * the specimen dilates: max_dilatancy > 0 and the volumetric strain at the end is negative
     (expansion);
   * a peak then softening: q_peak stands above the critical-state mean by more than twice the q
-    noise (the standard deviation of q about its trend over the critical window);
+    noise over the critical window. The noise is a robust scale (1.4826 x the median absolute
+    residual about the trend): a membrane test shows single-row drops of q at slip events
+    (2,000 spheres: to 5 kPa from about 18), which would otherwise set the noise; the standard
+    deviation is printed beside it;
   * phi'_peak in [30, 48] deg and phi'_cs in [18, 30] deg: the ranges of DEM triaxial tests on
     dense polydisperse frictional spheres without rolling resistance, inter-particle friction 0.5
     (Thornton 2000, Geotechnique 50(1):43-53; Huang, Hanley, O'Sullivan & Kwok 2014, Granular
     Matter 16:141-151: the critical-state friction angle of spheres saturates near 23-25 deg for
     mu >= 0.5; peak angles of dense packings at low pressure reach the low 40s; the ranges are
     read from those papers' figures, with a margin for our grading and boundary).
-The critical-state figures are means over the run's critical window (triaxial.critical_window):
-a dense specimen that still dilates at the end of the test is not at critical state, and the
-script says so (the last dilatancy is printed).
+The critical-state figures are means over the run's critical window (triaxial.critical_window).
+A dense specimen that still dilates at the end of the test is not at critical state: the script
+says so, and then checks instead the critical-state angle that Rowe's stress-dilatancy relation
+gives from the same window (Rowe 1962, triaxial compression: sigma_1/sigma_3 = K_cs (1 + d) with
+d = -d eps_v / d eps_a, K_cs = (1 + sin phi'_cs) / (1 - sin phi'_cs)).
 
 Run it on a 2,000-sphere specimen sheared to 20 % at the default I = 1e-3 (about 4.6 M steps,
 35-80 min on one core):
@@ -57,8 +62,17 @@ def check(run):
     tail = [k for k in range(len(rows)) if ea[k] >= ea[-1] - window]
     b, mx, my = slope([ea[k] for k in tail], [q[k] for k in tail])
     res = [q[k] - my - b * (ea[k] - mx) for k in tail]
-    noise = math.sqrt(sum(r * r for r in res) / max(len(res) - 2, 1))
+    std = math.sqrt(sum(r * r for r in res) / max(len(res) - 2, 1))
+    absres = sorted(abs(r) for r in res)
+    mid = len(absres) // 2
+    mad = absres[mid] if len(absres) % 2 else 0.5 * (absres[mid - 1] + absres[mid])
+    noise = 1.4826 * mad
     d_end, _, _ = slope([ea[k] for k in tail], [ev[k] for k in tail])
+    sa = [float(r["axial_stress_Pa"]) for r in rows]
+    sr = [float(r["radial_stress_Pa"]) for r in rows]
+    ratio = sum(sa[k] / sr[k] for k in tail) / len(tail)
+    k_cs = ratio / (1.0 - d_end)
+    phi_rowe = math.degrees(math.asin((k_cs - 1.0) / (k_cs + 1.0)))
     peak, crit = s["peak"], s["critical"]
     print(f"{run}: {s['particles']} spheres, {s['lateral_boundary']}, sigma_3 = "
           f"{s['confining_stress_Pa'] / 1e3:g} kPa, I = {s['inertial_number']:.3g}, "
@@ -67,9 +81,11 @@ def check(run):
           f" phi'_peak = {peak['friction_angle_deg']:.1f} deg")
     print(f"  critical (last {window * 100:g} %): q = {crit['deviator_stress_Pa'] / 1e3:.1f} kPa, "
           f"phi'_cs = {crit['friction_angle_deg']:.1f} deg, e_cs = {crit['void_ratio']:.3f}; "
-          f"q noise {noise / 1e3:.1f} kPa")
+          f"q noise {noise / 1e3:.1f} kPa (robust; standard deviation {std / 1e3:.1f} kPa)")
     print(f"  max dilatancy {s['max_dilatancy']:.3f}, dilatancy over the last window "
           f"{-d_end:.3f}, final eps_v {s['final_volumetric_strain'] * 100:.2f} %")
+    print(f"  Rowe: sigma_1/sigma_3 = {ratio:.3f} over the window, K_cs = {k_cs:.3f}, "
+          f"phi'_cs = {phi_rowe:.1f} deg")
     print(f"  {s['steps']} steps ({s['shear_steps']} in shear), {s['wall_seconds']:.0f} s wall, "
           f"{s['threads']} thread(s); escaped particles {s['escaped_particles']}")
     failures = []
@@ -81,10 +97,13 @@ def check(run):
         failures.append("no softening beyond the noise")
     if not PEAK_RANGE[0] <= peak["friction_angle_deg"] <= PEAK_RANGE[1]:
         failures.append(f"phi'_peak outside {PEAK_RANGE}")
-    if not CRITICAL_RANGE[0] <= crit["friction_angle_deg"] <= CRITICAL_RANGE[1]:
-        failures.append(f"phi'_cs outside {CRITICAL_RANGE}")
-    if -d_end > 0.1:
-        print(f"  note: still dilating at the end ({-d_end:.2f}): not at critical state yet")
+    dilating = -d_end > 0.1
+    phi_cs = phi_rowe if dilating else crit["friction_angle_deg"]
+    if dilating:
+        print(f"  note: still dilating at the end ({-d_end:.2f}): not at critical state yet; "
+              f"phi'_cs checked from Rowe's relation")
+    if not CRITICAL_RANGE[0] <= phi_cs <= CRITICAL_RANGE[1]:
+        failures.append(f"phi'_cs {phi_cs:.1f} outside {CRITICAL_RANGE}")
     print("  " + ("PASS" if not failures else "FAIL: " + "; ".join(failures)))
     return not failures
 
