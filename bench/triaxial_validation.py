@@ -51,6 +51,9 @@ def slope(xs, ys):
 
 
 def check(run):
+    for name in ("summary.json", "triaxial.csv"):
+        if not os.path.isfile(os.path.join(run, name)):
+            sys.exit(f"{run}: no {name} (expected a finished 'dempnm triaxial' run folder)")
     with open(os.path.join(run, "summary.json")) as f:
         s = json.load(f)
     with open(os.path.join(run, "triaxial.csv"), newline="") as f:
