@@ -13,6 +13,7 @@
 #include "dempnm/core/error.hpp"
 #include "dempnm/core/progress.hpp"
 #include "dempnm/core/timer.hpp"
+#include "dempnm/coupling/coupling_parameters.hpp"
 #include "dempnm/io/atomic_file.hpp"
 #include "dempnm/io/checkpoint.hpp"
 #include "dempnm/io/config.hpp"
@@ -106,6 +107,26 @@ dem::System check_specimen(const std::filesystem::path& dir) {
     dem::System s;
     io::load_checkpoint(dir / "specimen.checkpoint", s); // throws on another format version
     return s;
+}
+
+/// The capillary-stress estimate (lab/capillary_estimate.hpp) of every coupling variant on the
+/// specimen, at `points` suctions on [0, the largest test suction] and the tests' suctions.
+std::vector<lab::SensitivityCurve> run_sensitivity(const dem::System& specimen,
+                                                   const coupling::CouplingOptions& base,
+                                                   const std::vector<double>& suctions,
+                                                   int points) {
+    const std::vector<double> grid = lab::estimate_suctions(
+        *std::max_element(suctions.begin(), suctions.end()), points, suctions);
+    std::vector<lab::SensitivityCurve> out;
+    for (const auto& v : lab::coupling_variants(base)) {
+        lab::SensitivityCurve c;
+        c.name = v.name;
+        c.description = v.description;
+        c.points = lab::estimate_capillary_stress(specimen, v.options, grid);
+        c.figures = lab::capillary_curve_figures(c.points);
+        out.push_back(std::move(c));
+    }
+    return out;
 }
 
 struct Test {
@@ -235,6 +256,18 @@ void run_study(const StudyOptions& o) {
             lab::write_swrc_results(r, settings, sw, dir / "swrc", packing.centres);
         } else if (!o.quiet) {
             std::fprintf(stderr, "study: stage 2/3, the SWRC: kept\n");
+        }
+        // 2b. The capillary-stress estimate of the coupling's choices (no DEM run).
+        const int points = static_cast<int>(params.integer("study.sensitivity_points"));
+        if (points > 0 && !tri_schema.empty() &&
+            !std::filesystem::exists(dir / "sensitivity/curves.csv", ec)) {
+            if (!o.quiet)
+                std::fprintf(stderr, "study: stage 2/3, the capillary-stress estimate of the "
+                                     "coupling's choices\n");
+            use_threads(std::max(threads * jobs, 1));
+            lab::write_sensitivity(dir, run_sensitivity(check_specimen(specimen_dir),
+                                                        coupling::coupling_options(tri), suctions,
+                                                        points));
         }
     }
     // 3. The tests.
@@ -400,6 +433,7 @@ void run_study(const StudyOptions& o) {
     ctx.specimen_summary = read_text(specimen_dir / "summary.json");
     ctx.fit_min = params.number("study.fit_min_suction");
     ctx.fit_max = params.number("study.fit_max_suction");
+    ctx.sensitivity = lab::read_sensitivity(dir);
     std::vector<lab::StudyTestFigures> figs;
     for (const auto& r : results)
         figs.push_back(r.figures);

@@ -69,11 +69,18 @@ expect_ok "study --jobs 2" study --specimen spec "${SETS[@]}" --jobs 2 --threads
 for f in summary.json report.html timings.json run.toml swrc/swrc.csv swrc/summary.json \
     tables/strength_suction.csv tables/fig4_chi_saturation.csv tables/fig5_chi_fit.csv \
     tables/fig2_fig3_triaxial_curves.csv tests/s000kPa/summary.json tests/s040kPa/summary.json \
-    tests/s000kPa/triaxial.csv tests/s040kPa/triaxial.csv; do
+    tests/s000kPa/triaxial.csv tests/s040kPa/triaxial.csv sensitivity/curves.csv \
+    tables/capillary_sensitivity.csv tables/capillary_sensitivity_curves.csv; do
     [[ -s A/$f ]] || fail "study: no $f"
 done
+# The sensitivity: the case and 7 variants, each on the whole grid (21 points + the tests' 40 kPa).
+[[ $(wc -l <A/tables/capillary_sensitivity.csv) -eq 9 ]] || fail "capillary_sensitivity.csv: not 8 variants"
+[[ $(wc -l <A/tables/capillary_sensitivity_curves.csv) -eq $((1 + 8 * 21)) ]] ||
+    fail "capillary_sensitivity_curves.csv: not 8 x 21 points"
+grep -q '"capillary_estimate"' A/summary.json || fail "summary.json has no capillary_estimate"
+grep -q 'Which of the model' A/report.html || fail "report.html has no sensitivity section"
 for fig in fig1_swrc fig2_deviator_stress fig3_volumetric_strain strength_suction \
-    fig4_chi_saturation fig5_chi_fit; do
+    fig4_chi_saturation fig5_chi_fit capillary_sensitivity; do
     grep -q "plots/$fig.png" A/report.html || fail "report.html does not name $fig.png"
 done
 for key in air_entry_suction_Pa suction_of_max_peak_strength_Pa '"omega"' '"r2"' chi_consolidation \
@@ -87,7 +94,7 @@ compare() { # compare DIR1 DIR2 WHAT: the study's result files are identical
     local f
     for f in summary.json report.html tables/strength_suction.csv tables/fig4_chi_saturation.csv \
         tables/fig5_chi_fit.csv tables/fig2_fig3_triaxial_curves.csv tests/s000kPa/triaxial.csv \
-        tests/s040kPa/triaxial.csv; do
+        tests/s040kPa/triaxial.csv tables/capillary_sensitivity_curves.csv; do
         local a b
         a=$(sed "s#$WORK/$1#DIR#g" "$1/$f" 2>/dev/null)
         b=$(sed "s#$WORK/$2#DIR#g" "$2/$f" 2>/dev/null)

@@ -8,7 +8,9 @@ STUDY_DIR/plots/: fig1_swrc.png (drying and main wetting, the air-entry suction)
 fig2_deviator_stress.png and fig3_volumetric_strain.png (one panel per suction, as the paper),
 strength_suction.png (peak and critical q against s, with the q noise, |σ_cap,r| and s·β̄),
 fig4_chi_saturation.png (chi from contact stresses against S_r with the chi = S_r line),
-fig5_chi_fit.png (chi from strength against s_e/s, the fit and Khalili & Khabbaz's 0.55).
+fig5_chi_fit.png (chi from strength against s_e/s, the fit and Khalili & Khabbaz's 0.55),
+capillary_sensitivity.png (when tables/capillary_sensitivity_curves.csv exists: the capillary
+stress of each coupling choice against s, estimated without DEM, beside chi s of the DEM tests).
 """
 import csv
 import json
@@ -183,6 +185,33 @@ def fig_chi_fit(d, out, summary):
     save(fig, os.path.join(out, "fig5_chi_fit.png"))
 
 
+def fig_sensitivity(d, out):
+    path = os.path.join(d, "tables", "capillary_sensitivity_curves.csv")
+    if not os.path.exists(path):
+        return
+    curves = {}
+    for x in rows(path):
+        curves.setdefault(x["variant"], []).append(x)
+    fig, ax = plt.subplots(figsize=(7.5, 4.6))
+    for k, (name, pts) in enumerate(curves.items()):
+        style = dict(color="k", lw=2.2) if k == 0 else dict(color="C%d" % ((k - 1) % 10), lw=1.1)
+        ax.plot([num(x["suction_Pa"]) / 1e3 for x in pts],
+                [num(x["capillary_radial_stress_Pa"]) / 1e3 for x in pts], "-", label=name, **style)
+    r = [x for x in rows(os.path.join(d, "tables", "fig4_chi_saturation.csv")) if num(x["suction_Pa"]) > 0]
+    s = [num(x["suction_Pa"]) for x in r]
+    ax.plot([v / 1e3 for v in s], [num(x["chi_strength"]) * v / 1e3 for x, v in zip(r, s)], "o",
+            color="k", mfc="none", ms=7, label="DEM: χ s from peak strength")
+    ax.plot([v / 1e3 for v in s], [num(x["chi_consolidation"]) * v / 1e3 for x, v in zip(r, s)], "s",
+            color="0.4", ms=5, label="DEM: χ s at consolidation")
+    ax.set_xlabel("suction s [kPa]")
+    ax.set_ylabel("capillary stress σ_cap,r ≈ χ s [kPa]")
+    ax.set_title("Where the capillary stress is largest, by model choice (estimate without DEM)")
+    ax.grid(alpha=0.3)
+    ax.set_ylim(bottom=0)
+    ax.legend(fontsize=7, framealpha=0.7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    save(fig, os.path.join(out, "capillary_sensitivity.png"))
+
+
 def main():
     if len(sys.argv) != 2 or not os.path.isdir(sys.argv[1]):
         sys.exit(__doc__)
@@ -196,6 +225,7 @@ def main():
     fig_strength(d, out, summary)
     fig_chi_sr(d, out)
     fig_chi_fit(d, out, summary)
+    fig_sensitivity(d, out)
 
 
 if __name__ == "__main__":

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <limits>
 #include <map>
@@ -127,6 +128,10 @@ std::vector<ParamSpec> study_section_schema() {
         integer_param("study.threads_per_test", 1, 1, 1024,
                       "OpenMP threads of each triaxial test (--threads overrides)"),
         bool_param("study.plots", true, "draw the figures (tools/plot/plot_study.py)"),
+        integer_param("study.sensitivity_points", 21, 0, 1000,
+                      "capillary-stress estimate without DEM for the coupling's choices (entry "
+                      "pressure, trapping, beta rule, throat radius) at this many suctions on 0 to "
+                      "the largest test suction, the tests' suctions added (0 = none)"),
     };
 }
 
@@ -271,6 +276,76 @@ StudyTest read_test(const std::filesystem::path& dir, double suction, const std:
     return t;
 }
 
+namespace {
+
+const char* const sensitivity_header =
+    "variant,description,suction_Pa,degree_of_saturation,mean_beta,capillary_radial_stress_Pa,"
+    "capillary_mean_stress_Pa,chi\n";
+
+std::string sensitivity_rows(const std::vector<SensitivityCurve>& curves) {
+    std::string out = sensitivity_header;
+    for (const auto& c : curves)
+        for (const auto& p : c.points)
+            out += c.name + "," + c.description + "," + num(p.suction) + "," +
+                   num(p.degree_of_saturation) + "," + num(p.mean_beta) + "," +
+                   num(p.radial_stress) + "," + num(p.mean_stress) + "," + num(p.chi) + "\n";
+    return out;
+}
+
+} // namespace
+
+void write_sensitivity(const std::filesystem::path& dir, const std::vector<SensitivityCurve>& c) {
+    for (const auto& curve : c)
+        if (curve.name.find(',') != std::string::npos ||
+            curve.description.find(',') != std::string::npos)
+            throw InputError("sensitivity: the variant '" + curve.name +
+                             "' has a comma in its name or description");
+    io::ensure_directory(dir / "sensitivity");
+    io::write_text_file(dir / "sensitivity/curves.csv", sensitivity_rows(c));
+}
+
+std::vector<SensitivityCurve> read_sensitivity(const std::filesystem::path& dir) {
+    const auto file = dir / "sensitivity/curves.csv";
+    std::error_code ec;
+    if (!std::filesystem::exists(file, ec))
+        return {};
+    std::ifstream in(file);
+    std::string line;
+    if (!std::getline(in, line) || line + "\n" != sensitivity_header)
+        throw InputError(file.string() + ": expected the header " +
+                         std::string(sensitivity_header, std::strlen(sensitivity_header) - 1));
+    std::vector<SensitivityCurve> out;
+    std::size_t row = 1;
+    while (std::getline(in, line)) {
+        ++row;
+        if (line.empty())
+            continue;
+        const auto cells = split_csv(line);
+        if (cells.size() != 8)
+            throw InputError(file.string() + ":" + std::to_string(row) + ": " +
+                             std::to_string(cells.size()) + " cells, expected 8");
+        double v[6];
+        for (int k = 0; k < 6; ++k) {
+            const std::string& cell = cells[static_cast<std::size_t>(k) + 2];
+            if (cell.empty()) { // a figure that does not exist (chi at s = 0)
+                v[k] = nan;
+                continue;
+            }
+            char* end = nullptr;
+            v[k] = std::strtod(cell.c_str(), &end);
+            if (end == cell.c_str() || *end != '\0')
+                throw InputError(file.string() + ":" + std::to_string(row) + ": '" + cell +
+                                 "' is not a number");
+        }
+        if (out.empty() || out.back().name != cells[0])
+            out.push_back({cells[0], cells[1], {}, {}});
+        out.back().points.push_back({v[0], v[1], v[2], v[3], v[4], v[5]});
+    }
+    for (auto& c : out)
+        c.figures = capillary_curve_figures(c.points);
+    return out;
+}
+
 std::vector<std::pair<std::string, std::string>> study_figures() {
     return {
         {"fig1_swrc.png", "Fig. 1: soil-water retention curve, primary drainage and main wetting"},
@@ -396,6 +471,61 @@ std::vector<Verdict> verdicts(const std::vector<StudyTest>& tests, const StudyAn
     return v;
 }
 
+/// The report's section on the model's open choices: where each puts the largest capillary
+/// stress (the estimate without DEM), beside where the DEM tests put the largest strength.
+std::string sensitivity_html(const std::vector<SensitivityCurve>& curves,
+                             const std::vector<StudyTest>& tests, const StudyAnalysis& a) {
+    std::string h =
+        "<h2>Which of the model's choices sets the strength–suction curve</h2>\n<p>Under "
+        "F<sub>cap</sub> = s π r<sub>min</sub>² β the capillary forces add an isotropic "
+        "compression σ<sub>cap,r</sub> to the skeleton. Estimated on the study's specimen at rest "
+        "(the pore network drained to s, the forces summed over the contacts; no DEM run), for the "
+        "case and for each of the choices the paper leaves open changed one at a time "
+        "(model-brief §8):</p>\n<table><tr><th>variant</th><th>what changes</th><th>first "
+        "maximum: s [kPa]</th><th>σ<sub>cap,r</sub> [kPa]</th><th>S<sub>r</sub></th><th>largest "
+        "over the range: s [kPa]</th><th>σ<sub>cap,r</sub> [kPa]</th><th>χ = "
+        "σ<sub>cap,r</sub>/s near saturation (s)</th></tr>\n";
+    for (const auto& v : curves) {
+        const auto& f = v.figures;
+        h += "<tr><td class=l>" + html_escape(v.name) + "</td><td class=l>" +
+             html_escape(v.description) + "</td><td>" + show(f.suction_of_first_max / kPa, "%.3g") +
+             "</td><td>" + show(f.first_max_radial_stress / kPa, "%.3g") + "</td><td>" +
+             show(f.saturation_at_first_max, "%.3f") + "</td><td>" +
+             show(f.suction_of_max / kPa, "%.3g") + "</td><td>" +
+             show(f.max_radial_stress / kPa, "%.3g") + "</td><td>" +
+             show(f.chi_near_saturation, "%.3f") + " (" +
+             show(f.suction_near_saturation / kPa, "%.3g") + " kPa)</td></tr>\n";
+    }
+    double lo = curves.front().figures.suction_of_first_max, hi = lo;
+    for (const auto& v : curves) {
+        lo = std::min(lo, v.figures.suction_of_first_max);
+        hi = std::max(hi, v.figures.suction_of_first_max);
+    }
+    const auto& base = curves.front().figures;
+    h += "</table>\n<p>The estimate puts the first maximum of the capillary stress (before the "
+         "drop at the air entry) at s = " +
+         show(lo / kPa, "%.3g") + "–" + show(hi / kPa, "%.3g") +
+         " kPa over these choices (the case: " + show(base.suction_of_first_max / kPa, "%.3g") +
+         " kPa, then " + show(base.radial_stress_at_last / kPa, "%.3g") +
+         " kPa at the largest suction: water left in the network, trapped or held by its entry "
+         "pressures, keeps β̄ from falling to 0, so s β̄ grows again); the DEM tests of this study "
+         "put the largest peak strength at " +
+         show(a.suction_of_max_peak_strength / kPa, "%.3g") + " kPa (" +
+         std::to_string(tests.size()) +
+         " tests; see the verdict above for whether that maximum stands above the noise). Near "
+         "saturation every particle has β = 1, so χ = σ<sub>cap,r</sub>/s is fixed by the "
+         "contacts alone: the number of touching pairs per volume and their r<sub>min</sub>²; "
+         "a gap fraction (coupling.gap_fraction) adds near pairs. The grading and the "
+         "specimen size change the packing itself: run the same study with specimen.grading "
+         "or specimen.particles changed to compare them. Curves: "
+         "<code>tables/capillary_sensitivity_curves.csv</code>.</p>\n"
+         "<figure><img src=\"plots/capillary_sensitivity.png\" alt=\"capillary_sensitivity.png"
+         "\"><figcaption>Capillary stress against suction for each choice (estimate without DEM), "
+         "and the DEM tests' peak strength gain over the dry test (<code>"
+         "plots/capillary_sensitivity.png</code>)</figcaption></figure>\n";
+    return h;
+}
+
 } // namespace
 
 void write_study_outputs(const std::filesystem::path& dir, const std::vector<StudyTest>& tests,
@@ -444,6 +574,25 @@ void write_study_outputs(const std::filesystem::path& dir, const std::vector<Stu
     io::write_text_file(dir / "tables/fig4_chi_saturation.csv", chi_sr);
     io::write_text_file(dir / "tables/fig5_chi_fit.csv", chi_fit);
     io::write_text_file(dir / "tables/fig2_fig3_triaxial_curves.csv", curves);
+    if (!c.sensitivity.empty()) {
+        std::string fig = "variant,description,suction_of_first_max_Pa,"
+                          "first_max_capillary_radial_stress_Pa,degree_of_saturation_at_first_max,"
+                          "suction_of_max_capillary_radial_stress_Pa,"
+                          "max_capillary_radial_stress_Pa,degree_of_saturation_at_max,"
+                          "chi_near_saturation,suction_near_saturation_Pa,"
+                          "capillary_radial_stress_at_largest_suction_Pa\n";
+        for (const auto& v : c.sensitivity) {
+            const auto& f = v.figures;
+            fig += v.name + "," + v.description + "," + num(f.suction_of_first_max) + "," +
+                   num(f.first_max_radial_stress) + "," + num(f.saturation_at_first_max) + "," +
+                   num(f.suction_of_max) + "," + num(f.max_radial_stress) + "," +
+                   num(f.saturation_at_max) + "," + num(f.chi_near_saturation) + "," +
+                   num(f.suction_near_saturation) + "," + num(f.radial_stress_at_last) + "\n";
+        }
+        io::write_text_file(dir / "tables/capillary_sensitivity.csv", fig);
+        io::write_text_file(dir / "tables/capillary_sensitivity_curves.csv",
+                            sensitivity_rows(c.sensitivity));
+    }
 
     // summary.json: stable names.
     io::JsonObject j;
@@ -473,6 +622,23 @@ void write_study_outputs(const std::filesystem::path& dir, const std::vector<Stu
         .add("note", a.fit.note)
         .add("khalili_khabbaz_omega", 0.55);
     j.add("chi_fit", fit);
+    if (!c.sensitivity.empty()) {
+        io::JsonObject sens;
+        for (const auto& v : c.sensitivity) {
+            io::JsonObject o;
+            o.add("description", v.description)
+                .add("suction_of_first_max_Pa", v.figures.suction_of_first_max)
+                .add("first_max_capillary_radial_stress_Pa", v.figures.first_max_radial_stress)
+                .add("degree_of_saturation_at_first_max", v.figures.saturation_at_first_max)
+                .add("suction_of_max_capillary_radial_stress_Pa", v.figures.suction_of_max)
+                .add("max_capillary_radial_stress_Pa", v.figures.max_radial_stress)
+                .add("degree_of_saturation_at_max", v.figures.saturation_at_max)
+                .add("chi_near_saturation", v.figures.chi_near_saturation)
+                .add("suction_near_saturation_Pa", v.figures.suction_near_saturation);
+            sens.add(v.name, o);
+        }
+        j.add("capillary_estimate", sens);
+    }
     std::string tests_json = "[";
     for (std::size_t i = 0; i < tests.size(); ++i) {
         const auto& t = tests[i];
@@ -577,6 +743,8 @@ void write_study_outputs(const std::filesystem::path& dir, const std::vector<Stu
         h += "<figure><img src=\"plots/" + file + "\" alt=\"" + html_escape(file) +
              "\"><figcaption>" + html_escape(caption) + " (<code>plots/" + file +
              "</code>)</figcaption></figure>\n";
+    if (!c.sensitivity.empty())
+        h += sensitivity_html(c.sensitivity, tests, a);
     h += "<h2>The tests</h2>\n<table><tr><th>s [kPa]</th><th>S<sub>r</sub></th><th>q<sub>peak"
          "</sub> [kPa]</th><th>q<sub>cs</sub> [kPa]</th><th>ε<sub>a,peak</sub></th><th>φ′<sub>"
          "peak</sub> [°]</th><th>e<sub>cs</sub></th><th>χ cons.</th><th>χ peak</th><th>χ crit."

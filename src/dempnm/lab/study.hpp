@@ -5,6 +5,7 @@
 // completeness, reading a finished test, and writing the study's outputs. The command
 // (apps/dempnm/cmd_study.cpp) runs the stages.
 #include "dempnm/core/parameters.hpp"
+#include "dempnm/lab/capillary_estimate.hpp"
 #include "dempnm/lab/chi_analysis.hpp"
 
 #include <cstdint>
@@ -66,6 +67,20 @@ StudyTest read_test(const std::filesystem::path& dir, double suction, const std:
 /// The last axial strain written to a running test's triaxial.csv (0 when none yet).
 double test_axial_strain(const std::filesystem::path& dir);
 
+/// One curve of the capillary-stress sensitivity (capillary_estimate.hpp): a variant of the
+/// coupling and its estimate against suction on the study's specimen.
+struct SensitivityCurve {
+    std::string name, description;
+    std::vector<CapillaryPoint> points;
+    CapillaryCurveFigures figures;
+};
+
+/// Write the curves to DIR/sensitivity/curves.csv (one row per variant and suction; names and
+/// descriptions hold no comma) and read them back; read returns an empty list when the file
+/// does not exist and throws InputError naming the file when it is malformed.
+void write_sensitivity(const std::filesystem::path& dir, const std::vector<SensitivityCurve>& c);
+std::vector<SensitivityCurve> read_sensitivity(const std::filesystem::path& dir);
+
 /// What the report says about the study besides the tests.
 struct StudyContext {
     std::string case_toml;                ///< the resolved case (run.toml)
@@ -77,6 +92,7 @@ struct StudyContext {
     double fit_min = 0.0, fit_max = 0.0;  ///< user range (0: detected)
     std::vector<double> missing_suctions; ///< planned tests not finished (collect)
     std::string stand_in; ///< the executable that replaced `dempnm triaxial` (empty: none)
+    std::vector<SensitivityCurve> sensitivity; ///< empty: not computed (study.sensitivity_points 0)
 };
 
 /// Write summary.json, tables/*.csv and report.html into `dir` (atomically). Nothing in them
