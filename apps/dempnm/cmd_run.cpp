@@ -21,29 +21,34 @@ void set_swrc_specimen(ParamSet& sw, const dem::System& s, const std::filesystem
     sw.set_text("packing.file", packing.string(), "specimen");
 }
 
-/// The demonstration case: the study's schema with smaller defaults. What is reduced against the
-/// paper's study (20,258 spheres; 0–100 kPa in 9 tests; I = 1e-3; 20 % strain): 2,000 spheres,
-/// 6 suctions (0–60 kPa), I = 5e-3, 4 % axial strain (critical state over the last 1 %), and each
-/// consolidation stage capped at 60,000 steps.
+/// The demonstration case: the study's schema with smaller defaults, sized to finish within
+/// 15 minutes on two cores. What is reduced against the paper's study (20,258 spheres at
+/// e = 0.66; 0–100 kPa in 9 tests; 20 % strain): 1,000 spheres at e = 0.70 (a specimen this small
+/// cannot be compressed to 0.66 in its mould: its densest state, friction 0, is e = 0.683, the
+/// wall layer being a larger part of it), 6 suctions (0–60 kPa), 3 % axial strain (critical state
+/// over the last 1 %), consolidation to an unbalanced-force ratio of 1e-2 instead of 5e-3. The
+/// shear rate is the paper-grade I = 1e-3: at I = 5e-3 q was 1.9 × higher (measured, issue 11).
 std::vector<ParamSpec> run_schema() {
     std::vector<ParamSpec> out = study_schema();
     for (auto& spec : out) {
         if (spec.key == "specimen.particles")
-            spec.default_number = 2000; // a demonstration size
+            spec.default_number = 1000; // a demonstration size
+        else if (spec.key == "compression.target_void_ratio")
+            spec.default_number = 0.70; // reachable at 1,000 spheres (densest 0.683)
         else if (spec.key == "study.suctions")
             spec.default_list = {0, 10e3, 20e3, 30e3, 40e3, 60e3};
         else if (spec.key == "study.jobs")
             spec.default_number = 2; // two cores
-        else if (spec.key == "triaxial.inertial_number")
-            spec.default_number = 5e-3; // 5 × the paper-grade 1e-3: a faster shear
         else if (spec.key == "triaxial.axial_strain_target")
-            spec.default_number = 0.04; // to the peak and past it, not to 20 %
+            spec.default_number = 0.03; // to the peak and past it, not to 20 %
         else if (spec.key == "triaxial.critical_window")
             spec.default_number = 0.01;
+        else if (spec.key == "triaxial.unbalanced_force_ratio")
+            // At 1,000 spheres the membrane-seated specimen takes about 90,000 steps at the
+            // preparation stress and 60,000 of unloading to reach 1e-2, 200,000 more for 5e-3.
+            spec.default_number = 1e-2;
         else if (spec.key == "triaxial.consolidation_max_steps")
-            // At 2,000 spheres the membrane comes to rest in about 43,000 steps of seating at the
-            // preparation stress and 47,000 of unloading to sigma_3; the cap bounds a slow stage.
-            spec.default_number = 60000;
+            spec.default_number = 150000; // a bound on a slow stage (reported if reached)
     }
     return out;
 }

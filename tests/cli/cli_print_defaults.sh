@@ -38,9 +38,12 @@ expect_ok "run: defaults and --particles" run defaults_run.toml --particles 300 
 run print-defaults
 [[ $RC -eq 0 && $OUT == "$(cat defaults_run.toml)" ]] ||
     fail "print-defaults without a command differs from 'print-defaults run'"
-# The documented defaults: the paper's specimen for prepare, a 2,000-sphere demonstration for run.
+# The documented defaults: the paper's specimen for prepare, a 1,000-sphere demonstration at the
+# paper-grade shear rate for run.
 grep -qx 'particles = 20258' defaults_prepare.toml || fail "prepare: default particles is not 20258"
-grep -qx 'particles = 2000' defaults_run.toml || fail "run: default particles is not 2000"
+grep -qx 'particles = 1000' defaults_run.toml || fail "run: default particles is not 1000"
+grep -qx 'target_void_ratio = 0.7' defaults_run.toml || fail "run: default e is not 0.70"
+grep -qx 'inertial_number = 0.001' defaults_run.toml || fail "run: default I is not 1e-3"
 grep -qx 'target_void_ratio = 0.66' defaults_prepare.toml || fail "prepare: default e is not 0.66"
 grep -qx 'target_stress = 80000.0' defaults_prepare.toml || fail "prepare: default stress is not 80 kPa"
 

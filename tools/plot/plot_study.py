@@ -205,7 +205,7 @@ def fig_sensitivity(d, out):
             color="0.4", ms=5, label="DEM: χ s at consolidation")
     ax.set_xlabel("suction s [kPa]")
     ax.set_ylabel("capillary stress σ_cap,r ≈ χ s [kPa]")
-    ax.set_title("Where the capillary stress is largest, by model choice (estimate without DEM)")
+    ax.set_title("Capillary stress by model choice (estimate, no DEM)")
     ax.grid(alpha=0.3)
     ax.set_ylim(bottom=0)
     ax.legend(fontsize=7, framealpha=0.7, loc="upper left", bbox_to_anchor=(1.01, 1.0))

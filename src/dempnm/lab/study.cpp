@@ -461,9 +461,22 @@ std::vector<Verdict> verdicts(const std::vector<StudyTest>& tests, const StudyAn
                 ++n;
             }
         const double mad = n > 0 ? sum / n : nan;
+        // χ nearest saturation: the test with s > 0 and the largest S_r.
+        std::size_t wet = tests.size();
+        for (std::size_t i = 0; i < tests.size(); ++i)
+            if (tests[i].suction > 0.0 && std::isfinite(a.chi_consolidation[i]) &&
+                (wet == tests.size() ||
+                 tests[i].figures.degree_of_saturation > tests[wet].figures.degree_of_saturation))
+                wet = i;
+        const std::string nearest =
+            wet == tests.size()
+                ? ""
+                : "; nearest saturation χ = " + show(a.chi_consolidation[wet], "%.3f") +
+                      " at S_r = " + show(tests[wet].figures.degree_of_saturation, "%.3f") +
+                      " (s = " + show(tests[wet].suction / kPa, "%g") + " kPa)";
         Verdict d{"χ at the end of consolidation follows χ = S_r (Fig. 4)",
                   "mean |χ − S_r| = " + show(mad, "%.3f") + " over " + std::to_string(n) +
-                      " test(s) with s > 0",
+                      " test(s) with s > 0" + nearest,
                   "mean |χ − S_r| ≤ 0.1"};
         d.set(n > 0 && mad <= 0.1);
         v.push_back(d);

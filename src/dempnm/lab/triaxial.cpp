@@ -34,6 +34,9 @@ std::vector<ParamSpec> triaxial_schema() {
                    "shear: local damping of the velocity relative to the specimen's affine "
                    "deformation (affine) or of the velocity itself (rest: a drag on the whole "
                    "specimen's motion that the platens carry)"),
+        number_param("triaxial.local_damping", "-", -1.0, -1.0, 0.99,
+                     "Cundall local damping of the test; -1 = the specimen's (set at its "
+                     "preparation)"),
         text_param("triaxial.lateral_boundary", "membrane", {"membrane", "cylinder"},
                    "flexible membrane, or the rigid mould servo-controlled to sigma_3"),
         number_param("triaxial.critical_window", "-", 0.05, 1e-4, 0.5,
@@ -84,6 +87,7 @@ TriaxialParams triaxial_params(const ParamSet& p) {
     t.critical_window = p.number("triaxial.critical_window");
     t.peak_window = p.number("triaxial.peak_window");
     t.damping_reference = p.text("triaxial.damping_reference");
+    t.local_damping = p.number("triaxial.local_damping");
     t.output_strain_interval = p.number("triaxial.output_strain_interval");
     t.checkpoint_strain_interval = p.number("triaxial.checkpoint_strain_interval");
     t.snapshot_strain_interval = p.number("triaxial.snapshot_strain_interval");
@@ -408,6 +412,8 @@ class Triaxial {
             restore();
         } else {
             io::load_checkpoint(run_.specimen_dir / "specimen.checkpoint", s_);
+            if (p_.local_damping >= 0.0)
+                s_.integrator.local_damping = p_.local_damping;
             consolidate();
             checkpoint();
         }
@@ -523,7 +529,12 @@ class Triaxial {
         }
         st_.equilibrium_reached = eq.reached ? 1.0 : 0.0;
         st_.consolidation_ufr = eq.unbalanced_force_ratio;
-        progress.finish("equilibrium at step " + std::to_string(s_.step_count));
+        progress.finish((eq.reached
+                             ? "equilibrium at step "
+                             : "NOT in equilibrium (step cap reached; unbalanced-force "
+                               "ratio " +
+                                   std::to_string(eq.unbalanced_force_ratio) + ") at step ") +
+                        std::to_string(s_.step_count));
         st_.h0 = boundary_.height(s_);
         st_.v0 = boundary_.volume(s_);
         st_.strain_rate = p_.strain_rate > 0.0
