@@ -34,9 +34,10 @@ std::vector<ParamSpec> triaxial_schema() {
                    "shear: local damping of the velocity relative to the specimen's affine "
                    "deformation (affine) or of the velocity itself (rest: a drag on the whole "
                    "specimen's motion that the platens carry)"),
-        number_param("triaxial.local_damping", "-", -1.0, -1.0, 0.99,
-                     "Cundall local damping of the test; -1 = the specimen's (set at its "
-                     "preparation)"),
+        number_param("triaxial.shear_local_damping", "-", 0.05, -1.0, 0.99,
+                     "Cundall local damping during the shear (the consolidation keeps the "
+                     "specimen's); -1 = the specimen's. Local damping adds a rate-dependent "
+                     "strength: at I = 1e-3 alpha = 0.7 doubles q (docs/architecture.md)"),
         text_param("triaxial.lateral_boundary", "membrane", {"membrane", "cylinder"},
                    "flexible membrane, or the rigid mould servo-controlled to sigma_3"),
         number_param("triaxial.critical_window", "-", 0.05, 1e-4, 0.5,
@@ -87,7 +88,7 @@ TriaxialParams triaxial_params(const ParamSet& p) {
     t.critical_window = p.number("triaxial.critical_window");
     t.peak_window = p.number("triaxial.peak_window");
     t.damping_reference = p.text("triaxial.damping_reference");
-    t.local_damping = p.number("triaxial.local_damping");
+    t.shear_local_damping = p.number("triaxial.shear_local_damping");
     t.output_strain_interval = p.number("triaxial.output_strain_interval");
     t.checkpoint_strain_interval = p.number("triaxial.checkpoint_strain_interval");
     t.snapshot_strain_interval = p.number("triaxial.snapshot_strain_interval");
@@ -412,8 +413,6 @@ class Triaxial {
             restore();
         } else {
             io::load_checkpoint(run_.specimen_dir / "specimen.checkpoint", s_);
-            if (p_.local_damping >= 0.0)
-                s_.integrator.local_damping = p_.local_damping;
             consolidate();
             checkpoint();
         }
@@ -664,6 +663,8 @@ class Triaxial {
 
     void shear() {
         const double target = p_.axial_strain_target;
+        if (p_.shear_local_damping >= 0.0) // (also on a resume: the same value, nothing changes)
+            s_.integrator.local_damping = p_.shear_local_damping;
         Progress progress("shear", run_.quiet);
         const double eps = 1e-12;
         if (st_.rows.empty()) {
@@ -788,6 +789,7 @@ class Triaxial {
                  st_.strain_rate * st_.d50 *
                      std::sqrt(st_.density * s_.integrator.density_scale / p_.confining_stress))
             .add("strain_rate_per_s", st_.strain_rate)
+            .add("shear_local_damping", s_.integrator.local_damping)
             .add("d50_m", st_.d50)
             .add("timestep_s", s_.dt)
             .add("consolidation", cons)

@@ -59,7 +59,7 @@ struct TriaxialParams {
     /// "affine": in shear, local damping acts on the velocity relative to the specimen's affine
     /// deformation field (dem::IntegratorParams::damping_strain_rate); "rest": on the velocity.
     std::string damping_reference = "affine";
-    double local_damping = -1.0; ///< α of the test; < 0: the specimen's
+    double shear_local_damping = 0.05; ///< α during the shear; < 0: the specimen's
     double output_strain_interval = 0.002;
     double checkpoint_strain_interval = 0.01;
     double snapshot_strain_interval = 0.02;        ///< ParaView snapshots (0 = start and end only)
