@@ -73,10 +73,10 @@ for f in summary.json report.html timings.json run.toml swrc/swrc.csv swrc/summa
     tables/capillary_sensitivity.csv tables/capillary_sensitivity_curves.csv; do
     [[ -s A/$f ]] || fail "study: no $f"
 done
-# The sensitivity: the case and 7 variants, each on the whole grid (21 points + the tests' 40 kPa).
-[[ $(wc -l <A/tables/capillary_sensitivity.csv) -eq 9 ]] || fail "capillary_sensitivity.csv: not 8 variants"
-[[ $(wc -l <A/tables/capillary_sensitivity_curves.csv) -eq $((1 + 8 * 21)) ]] ||
-    fail "capillary_sensitivity_curves.csv: not 8 x 21 points"
+# The sensitivity: the case and 8 variants, each on the whole grid (21 points + the tests' 40 kPa).
+[[ $(wc -l <A/tables/capillary_sensitivity.csv) -eq 10 ]] || fail "capillary_sensitivity.csv: not 9 variants"
+[[ $(wc -l <A/tables/capillary_sensitivity_curves.csv) -eq $((1 + 9 * 21)) ]] ||
+    fail "capillary_sensitivity_curves.csv: not 9 x 21 points"
 grep -q '"capillary_estimate"' A/summary.json || fail "summary.json has no capillary_estimate"
 grep -q 'Which of the model' A/report.html || fail "report.html has no sensitivity section"
 for fig in fig1_swrc fig2_deviator_stress fig3_volumetric_strain strength_suction \

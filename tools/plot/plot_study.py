@@ -111,7 +111,7 @@ def fig_curves(d, out):
 def fig_strength(d, out, summary):
     r = rows(os.path.join(d, "tables", "strength_suction.csv"))
     s = [num(x["suction_Pa"]) / 1e3 for x in r]
-    fig, ax = plt.subplots(figsize=(6.5, 4.2))
+    fig, ax = plt.subplots(figsize=(8.5, 4.2))
     peak = [num(x["peak_deviator_stress_Pa"]) / 1e3 for x in r]
     noise = [2 * num(x.get("deviator_stress_noise_Pa")) / 1e3 for x in r]
     if any(math.isfinite(n) for n in noise):
@@ -136,7 +136,7 @@ def fig_strength(d, out, summary):
     ax.set_ylabel("deviator stress q [kPa]")
     ax.set_title("Strength against suction (paper: largest near 40 kPa)")
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, framealpha=0.6, loc="center right")
+    ax.legend(fontsize=7, framealpha=0.7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     save(fig, os.path.join(out, "strength_suction.png"))
 
 

@@ -69,6 +69,13 @@ std::vector<CouplingVariant> coupling_variants(const coupling::CouplingOptions& 
     v.description = base.trapping ? "no trapping: every water cluster can drain (D12)"
                                   : "trapping of water clusters cut off from the outlet (D12)";
     out.push_back(v);
+    v = CouplingVariant{"", "", base};
+    v.options.gap_fraction = base.gap_fraction > 0.0 ? 0.0 : 0.1;
+    v.name = base.gap_fraction > 0.0 ? "gap fraction 0" : "gap fraction 0.1";
+    v.description = base.gap_fraction > 0.0
+                        ? "capillary force on touching pairs only (D4)"
+                        : "capillary force also on pairs with a surface gap below 0.1 r_min (D4)";
+    out.push_back(v);
     for (BetaRule r : {BetaRule::smaller, BetaRule::min, BetaRule::mean, BetaRule::edge}) {
         if (r == base.rule)
             continue;

@@ -41,7 +41,8 @@ struct CouplingVariant {
 };
 
 /// The case's options and, one choice changed at a time: the other entry-pressure rule, trapping
-/// flipped, every other β rule and every other throat radius in β.
+/// flipped, the force on near pairs (gap fraction 0.1) or on contacts only, every other β rule and
+/// every other throat radius in β.
 std::vector<CouplingVariant> coupling_variants(const coupling::CouplingOptions& base);
 
 /// What one curve says.

@@ -436,7 +436,10 @@ std::vector<Verdict> verdicts(const std::vector<StudyTest>& tests, const StudyAn
                   a.fit.ok ? "Ω = " + show(a.fit.omega, "%.3f") + " ± " +
                                  show(a.fit.omega_std_error, "%.3f") +
                                  ", R² = " + show(a.fit.r2, "%.3f") + " over " +
-                                 std::to_string(a.fit.used.size()) + " test(s)"
+                                 std::to_string(a.fit.used.size()) + " test(s)" +
+                                 (a.fit.r2 < 0.0 ? " (R² < 0: the power law through χ(s_e) = 1 "
+                                                   "fits worse than a constant χ)"
+                                                 : "")
                            : "no fit (" + a.fit.note + ")",
                   "|Ω − 0.55| ≤ 0.1 (not resolved: fewer than 3 points, or 0.55 within 2 "
                   "standard errors)"};
@@ -528,7 +531,10 @@ std::string sensitivity_html(const std::vector<SensitivityCurve>& curves,
          " tests; see the verdict above for whether that maximum stands above the noise). Near "
          "saturation every particle has β = 1, so χ = σ<sub>cap,r</sub>/s is fixed by the "
          "contacts alone: the number of touching pairs per volume and their r<sub>min</sub>²; "
-         "a gap fraction (coupling.gap_fraction) adds near pairs. The grading and the "
+         "a gap fraction (coupling.gap_fraction) adds near pairs. The same choice decides how much "
+         "of the capillary stress becomes strength: with the force on touching pairs only, a "
+         "contact that opens in shear loses it at once, so χ from strength can lie far below χ "
+         "at consolidation (the table of tests). The grading and the "
          "specimen size change the packing itself: run the same study with specimen.grading "
          "or specimen.particles changed to compare them. Curves: "
          "<code>tables/capillary_sensitivity_curves.csv</code>.</p>\n"

@@ -33,7 +33,7 @@ std::vector<CapillaryPoint> curve(const std::vector<double>& s, const std::vecto
 TEST(CapillaryEstimate, EachVariantChangesOneChoiceOfTheCase) {
     coupling::CouplingOptions base;
     const auto v = coupling_variants(base);
-    ASSERT_EQ(v.size(), 8u) << "case + entry pressure + trapping + 3 beta rules + 2 radii";
+    ASSERT_EQ(v.size(), 9u) << "case + entry pressure + trapping + gap + 3 beta rules + 2 radii";
     EXPECT_EQ(v.front().name, "case");
     EXPECT_EQ(differences(v.front().options, base), 0);
     std::set<std::string> names;
@@ -46,8 +46,11 @@ TEST(CapillaryEstimate, EachVariantChangesOneChoiceOfTheCase) {
     EXPECT_EQ(names.size(), v.size() - 1) << "distinct names";
     base.trapping = false;
     base.rule = dem::BetaRule::edge;
+    base.gap_fraction = 0.2;
     const auto w = coupling_variants(base);
     EXPECT_EQ(w[2].name, "trapping on");
+    EXPECT_EQ(w[3].name, "gap fraction 0");
+    EXPECT_EQ(w[3].options.gap_fraction, 0.0);
     for (const auto& x : w)
         EXPECT_NE(x.name, "beta rule edge") << "the case's own rule is not a variant";
 }
