@@ -19,6 +19,10 @@ phi'_cs, the dilation, steps, wall time) and checks:
     Matter 16:141-151: the critical-state friction angle of spheres saturates near 23-25 deg for
     mu >= 0.5; peak angles of dense packings at low pressure reach the low 40s; the ranges are
     read from those papers' figures, with a margin for our grading and boundary).
+Caution (15 Dec 2026): the runs that passed these checks sheared with local damping 0.7, which
+adds a rate-dependent strength (q halved at I = 1e-3 with the default triaxial.shear_local_damping
+= 0.05; docs/architecture.md). Published peak angles from codes with the same damping may carry
+the same excess; a quasi-static 2,000-sphere test to 20 % has not been checked against them yet.
 The critical-state figures are means over the run's critical window (triaxial.critical_window).
 A dense specimen that still dilates at the end of the test is not at critical state: the script
 says so, and then checks instead the critical-state angle that Rowe's stress-dilatancy relation
