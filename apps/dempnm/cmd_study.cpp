@@ -110,7 +110,8 @@ dem::System check_specimen(const std::filesystem::path& dir) {
 }
 
 /// The capillary-stress estimate (lab/capillary_estimate.hpp) of every coupling variant on the
-/// specimen, at `points` suctions on [0, the largest test suction] and the tests' suctions.
+/// specimen, at `points` suctions on [0, the largest test suction] and the tests' suctions. Only
+/// the points are kept (write_sensitivity); read_sensitivity derives the figures.
 std::vector<lab::SensitivityCurve> run_sensitivity(const dem::System& specimen,
                                                    const coupling::CouplingOptions& base,
                                                    const std::vector<double>& suctions,
@@ -123,7 +124,6 @@ std::vector<lab::SensitivityCurve> run_sensitivity(const dem::System& specimen,
         c.name = v.name;
         c.description = v.description;
         c.points = lab::estimate_capillary_stress(specimen, v.options, grid);
-        c.figures = lab::capillary_curve_figures(c.points);
         out.push_back(std::move(c));
     }
     return out;
