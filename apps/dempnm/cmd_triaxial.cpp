@@ -71,6 +71,14 @@ void run_triaxial_command(const TriaxialOptions& o) {
     io::ensure_directory(out / "plots");
     run_plot_script("plot_triaxial.py", {(out / "triaxial.csv").string(), (out / "plots").string()},
                     o.quiet);
+    // Uniform, bulging or a shear band (lab/localisation.hpp): from the run's snapshots.
+    lab::LocalisationParams lp;
+    lp.critical_window = tp.critical_window;
+    const auto loc = lab::analyse_localisation(out, lp);
+    if (!o.quiet)
+        print_localisation(loc);
+    run_plot_script("plot_localisation.py",
+                    {(out / "localisation.csv").string(), (out / "plots").string()}, o.quiet);
     std::printf("%s\n", j.line().c_str());
 }
 

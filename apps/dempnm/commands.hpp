@@ -2,6 +2,7 @@
 // Each subcommand lives in its own cmd_<name>.cpp and registers itself here, in main.cpp's table.
 #include "dempnm/core/parameters.hpp"
 #include "dempnm/dem/system.hpp"
+#include "dempnm/lab/localisation.hpp"
 #include "dempnm/lab/specimen.hpp"
 
 #include <CLI/CLI.hpp>
@@ -20,6 +21,10 @@ void register_swrc(CLI::App& app);
 void register_study(CLI::App& app);
 void register_wet(CLI::App& app);
 void register_triaxial(CLI::App& app);
+void register_localisation(CLI::App& app);
+
+/// Print the rows of a localisation analysis (cmd_localisation.cpp) as a table.
+void print_localisation(const std::vector<lab::LocalisationInterval>& rows);
 
 /// A specimen prepared into a run folder (packing.csv, specimen.checkpoint, summary.json,
 /// curves/preparation.csv, ParaView series).

@@ -94,6 +94,7 @@ int main(int argc, char** argv) {
     dempnm::app::register_study(app);
     dempnm::app::register_wet(app);
     dempnm::app::register_triaxial(app);
+    dempnm::app::register_localisation(app);
 
     try {
         // The pair kernel is chosen once, from the CPU or DEMPNM_PAIR_KERNEL (refused here if bad).

@@ -141,6 +141,31 @@ assert resumed["resumed_from_step"] == at, (resumed["resumed_from_step"], at)
 assert at > resumed["shear_start_step"], (at, resumed["shear_start_step"])
 PY
     cmp -s t1/triaxial.csv t3/triaxial.csv || fail "the resumed run differs from the uninterrupted one"
+    # The snapshots before the checkpoint are kept (not overwritten from number 0), so the series
+    # and the localisation analysis of its snapshots are the uninterrupted run's.
+    for f in particles.pvd membrane.pvd localisation.csv vtk/particles_000000.vtu; do
+        cmp -s "t1/$f" "t3/$f" || fail "kill/resume: $f differs from the uninterrupted run's"
+    done
 fi
+
+# The localisation analysis (lab/localisation.hpp) ran at the end: one row per snapshot interval,
+# the whole shear and the critical window, and the local strain series for ParaView.
+/usr/bin/python3 - t1 <<'PY' || fail "localisation outputs"
+import csv, json, os, sys
+d = sys.argv[1]
+rows = list(csv.DictReader(open(d + "/localisation.csv")))
+kinds = [r["kind"] for r in rows]
+assert kinds[-2:] == ["whole", "critical"] and kinds.count("interval") >= 1, kinds
+for r in rows:
+    assert r["pattern"] in ("uniform", "bulging", "shear band"), r["pattern"]
+    assert float(r["specimen_shear"]) > 0, r
+j = json.load(open(d + "/localisation.json"))
+assert j["critical"]["band"]["pattern"] == rows[-1]["pattern"]
+assert os.path.exists(d + "/strain.pvd") and os.path.exists(d + "/plots/localisation.png")
+PY
+expect_ok "localisation rerun" localisation --run t1 --threads 1
+[[ $OUT == *"critical"* ]] || fail "localisation: no table printed"$'\n'"$OUT"
+mkdir -p empty_run
+expect_error "localisation without snapshots" "particles.pvd" -- localisation --run empty_run
 
 finish

@@ -40,7 +40,6 @@ VtkMesh pore_mesh(const pnm::PoreNetwork& n, std::span<const Vec3> centres) {
     return m;
 }
 
-
 void write_particles_vtu(const std::filesystem::path& path, const System& s) {
     const auto& ps = s.particles;
     const std::size_t n = ps.size();
@@ -65,7 +64,8 @@ void write_particles_vtu(const std::filesystem::path& path, const System& s) {
         std::vector<Vec3> fcap(n, Vec3::Zero());
         for (std::size_t k = 0; k < s.pairs.size(); ++k) {
             const double c = s.pairs.capillary[k];
-            if (c == 0.0) continue;
+            if (c == 0.0)
+                continue;
             const auto a = static_cast<std::size_t>(s.pairs.i[k]);
             const auto b = static_cast<std::size_t>(s.pairs.j[k]);
             const Vec3 f = c * (ps.position[b] - ps.position[a]).normalized();
@@ -86,7 +86,8 @@ void write_contacts_vtu(const std::filesystem::path& path, const System& s) {
     const auto& pos = s.particles.position;
     for (std::size_t k = 0; k < s.pairs.size(); ++k) {
         const double cap_force = s.pairs.capillary_force(k);
-        if (!s.pairs.in_contact(k) && cap_force == 0.0) continue;
+        if (!s.pairs.in_contact(k) && cap_force == 0.0)
+            continue;
         capillary.push_back(cap_force);
         const auto a = static_cast<std::size_t>(s.pairs.i[k]);
         const auto b = static_cast<std::size_t>(s.pairs.j[k]);
@@ -126,7 +127,8 @@ void write_walls_vtu(const std::filesystem::path& path, const System& s) {
     const double half = 0.6 * (hi - lo).maxCoeff() + 1e-9;
     for (const auto& w : s.planes) {
         const Vec3 n = w.normal;
-        const Vec3 a = (std::abs(n.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY()).cross(n).normalized();
+        const Vec3 a =
+            (std::abs(n.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY()).cross(n).normalized();
         const Vec3 b = n.cross(a);
         const Vec3 c = centre - (centre - w.point).dot(n) * n;
         const auto base = static_cast<std::int64_t>(mesh.points.size());
@@ -174,6 +176,13 @@ DemSnapshotSeries::DemSnapshotSeries(std::filesystem::path dir)
     : dir_(std::move(dir)), particles_(dir_ / "particles.pvd"), contacts_(dir_ / "contacts.pvd"),
       walls_(dir_ / "walls.pvd") {
     ensure_directory(dir_ / "vtk");
+}
+
+void DemSnapshotSeries::resume_before(double limit) {
+    particles_.resume_before(limit);
+    contacts_.resume_before(limit);
+    walls_.resume_before(limit);
+    count_ = particles_.size();
 }
 
 void DemSnapshotSeries::write(const System& s, double time) {

@@ -37,6 +37,9 @@ class DemSnapshotSeries {
     explicit DemSnapshotSeries(std::filesystem::path dir);
     /// Write one snapshot; `time` is what ParaView shows (physical time, or strain).
     void write(const dem::System& s, double time);
+    /// A resumed run: keep the snapshots taken before `limit` (PvdSeries::resume_before); the
+    /// next one continues their numbering.
+    void resume_before(double limit);
     std::size_t size() const { return count_; }
 
   private:

@@ -1,4 +1,5 @@
 #include "dempnm/io/vtk.hpp"
+#include "dempnm/io/vtu_read.hpp"
 
 #include "dempnm/io/atomic_file.hpp"
 
@@ -311,6 +312,15 @@ void PvdSeries::add(double time, const std::filesystem::path& file_relative_to_p
                                     file_relative_to_pvd.string() +
                                     "' must be a path relative to the .pvd");
     entries_.push_back({time, file_relative_to_pvd.generic_string()});
+    try {
+        write();
+    } catch (...) {
+        entries_.pop_back(); // the file still lists the previous entries; keep them in step
+        throw;
+    }
+}
+
+void PvdSeries::write() const {
     std::string xml = "<?xml version=\"1.0\"?>\n"
                       "<VTKFile type=\"Collection\" version=\"1.0\" byte_order=\"LittleEndian\" "
                       "header_type=\"UInt64\">\n"
@@ -319,12 +329,17 @@ void PvdSeries::add(double time, const std::filesystem::path& file_relative_to_p
         xml += "    <DataSet timestep=\"" + number_text(e.time) +
                "\" group=\"\" part=\"0\" file=\"" + xml_escape(e.file) + "\"/>\n";
     xml += "  </Collection>\n</VTKFile>\n";
-    try {
-        write_text_file(path_, xml);
-    } catch (...) {
-        entries_.pop_back(); // the file still lists the previous entries; keep them in step
-        throw;
-    }
+    write_text_file(path_, xml);
+}
+
+void PvdSeries::resume_before(double limit) {
+    entries_.clear();
+    if (std::filesystem::exists(path_))
+        for (const PvdEntry& e : read_pvd(path_))
+            if (e.time < limit)
+                entries_.push_back(
+                    {e.time, e.file.lexically_relative(path_.parent_path()).generic_string()});
+    write();
 }
 
 VtkMesh point_cloud(const std::vector<Vec3>& points) {

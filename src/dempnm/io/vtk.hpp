@@ -81,6 +81,10 @@ class PvdSeries {
     /// relative to the folder of the .pvd and written with '/' separators.
     void add(double time, const std::filesystem::path& file_relative_to_pvd);
 
+    /// A resumed run: take over the entries of the existing .pvd (if any) whose time is below
+    /// `limit` (those the run wrote before its checkpoint) and rewrite it with them only.
+    void resume_before(double limit);
+
     const std::filesystem::path& path() const { return path_; }
     std::size_t size() const { return entries_.size(); }
 
@@ -89,6 +93,7 @@ class PvdSeries {
         double time;
         std::string file;
     };
+    void write() const;
     std::filesystem::path path_;
     std::vector<Entry> entries_;
 };

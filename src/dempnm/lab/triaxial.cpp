@@ -198,6 +198,9 @@ std::string triaxial_csv_row(const TriaxialRow& r) {
 
 namespace {
 
+/// Strain tolerance of the output, snapshot and checkpoint schedules.
+constexpr double snapshot_eps = 1e-12;
+
 double friction_angle_deg(double s1, double s3) {
     if (!(s1 + s3 > 0.0))
         return 0.0;
@@ -482,6 +485,9 @@ class Triaxial {
         membrane_series_ = std::make_unique<io::PvdSeries>(dir / "membrane.pvd");
         if (resume) {
             restore();
+            // The snapshots before the checkpoint stay; those after it are taken again.
+            series_->resume_before(st_.next_snapshot - snapshot_eps);
+            membrane_series_->resume_before(st_.next_snapshot - snapshot_eps);
         } else {
             io::load_checkpoint(run_.specimen_dir / "specimen.checkpoint", s_);
             scale_stiffness(); // (a resume loads the scaled System: not again)
@@ -792,7 +798,7 @@ class Triaxial {
         if (p_.shear_local_damping >= 0.0) // (also on a resume: the same value, nothing changes)
             s_.integrator.local_damping = p_.shear_local_damping;
         Progress progress("shear", run_.quiet);
-        const double eps = 1e-12;
+        const double eps = snapshot_eps;
         if (st_.rows.empty()) {
             st_.rows.push_back(measure());
             st_.next_output = p_.output_strain_interval;
