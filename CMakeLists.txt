@@ -5,6 +5,12 @@ set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# Position-independent code everywhere: the static libraries also link into the Python module (a
+# shared object, python/). On x86-64 the addressing is RIP-relative, so this costs next to nothing,
+# once -fno-semantic-interposition lets GCC inline and call directly the global functions of a
+# translation unit again (-fPIC alone assumes that another shared object may replace them).
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+add_compile_options(-fno-semantic-interposition)
 if(NOT CMAKE_BUILD_TYPE)
     set(CMAKE_BUILD_TYPE Release)
 endif()
@@ -39,6 +45,7 @@ endif()
 
 add_subdirectory(src/dempnm)
 add_subdirectory(apps/dempnm)
+add_subdirectory(python)
 
 if(DEMPNM_BUILD_TESTS)
     enable_testing()

@@ -43,3 +43,13 @@ foreach(script ${_cli})
     add_test(NAME cli_${_name} COMMAND bash ${script} $<TARGET_FILE:dempnm>)
     set_tests_properties(cli_${_name} PROPERTIES LABELS integration)
 endforeach()
+
+# tests/python/test_*.py: the Python module against the CLI (pytest, Debian's python3-pytest),
+# label "python"; only where the module is built (python/CMakeLists.txt).
+if(DEMPNM_PYTHON_MODULE)
+    add_test(NAME python_api
+        COMMAND ${DEMPNM_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider
+            ${CMAKE_CURRENT_SOURCE_DIR}/python)
+    set_tests_properties(python_api PROPERTIES LABELS python
+        ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;OMP_WAIT_POLICY=passive")
+endif()

@@ -1,8 +1,16 @@
-file(GLOB _app_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-add_executable(dempnm ${_app_srcs})
-target_link_libraries(dempnm PRIVATE dempnm_lab CLI11::CLI11)
+# The commands as a library (cli.hpp: every cmd_*.cpp file, everything but main.cpp), linked by the
+# executable and by the Python module (python/), so that both run the same code.
+file(GLOB _cli_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+list(REMOVE_ITEM _cli_srcs ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
+add_library(dempnm_cli STATIC ${_cli_srcs})
+target_include_directories(dempnm_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(dempnm_cli PUBLIC dempnm_lab CLI11::CLI11)
+dempnm_set_warnings(dempnm_cli)
+target_compile_definitions(dempnm_cli PRIVATE DEMPNM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(dempnm main.cpp)
+target_link_libraries(dempnm PRIVATE dempnm_cli)
 dempnm_set_warnings(dempnm)
-target_compile_definitions(dempnm PRIVATE DEMPNM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # `cmake --install`: the executable and its plot scripts (found relative to the executable, at
 # <prefix>/share/dempnm/plot, before the source tree).

@@ -2,11 +2,38 @@
 
 #include "commands.hpp"
 #include "dempnm/core/error.hpp"
+#include "dempnm/core/interrupt.hpp"
 #include "dempnm/core/parallel.hpp"
 #include "dempnm/io/atomic_file.hpp"
 #include "dempnm/io/config.hpp"
 
+#include <csignal>
+
 namespace dempnm::app {
+namespace {
+
+bool g_signal_handlers_allowed = false;
+
+extern "C" void on_stop_signal(int sig) {
+    request_stop(sig);
+}
+
+} // namespace
+
+void allow_signal_handlers() {
+    g_signal_handlers_allowed = true;
+}
+
+void stop_on_signals() {
+    if (!g_signal_handlers_allowed)
+        return;
+    struct sigaction sa = {};
+    sa.sa_handler = on_stop_signal;
+    sa.sa_flags = SA_RESETHAND; // the second signal ends the process
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, nullptr);
+    sigaction(SIGTERM, &sa, nullptr);
+}
 
 ParamSet load_case(const std::string& command, const std::string& case_path,
                    const std::vector<std::string>& sets) {

@@ -210,6 +210,7 @@ void run_prepare(const PrepareOptions& o) {
     if (o.out.empty())
         throw CLI::RequiredError("--out");
     const int threads = use_threads(o.threads);
+    stop_on_signals();
     const std::filesystem::path dir = o.out;
     start_run_folder(dir, params, "prepare", threads);
     const PreparedSpecimen p = prepare_in_folder(params, dir, threads, o.quiet);

@@ -11,6 +11,7 @@
 #include "case_util.hpp"
 #include "commands.hpp"
 #include "dempnm/core/error.hpp"
+#include "dempnm/core/interrupt.hpp"
 #include "dempnm/core/progress.hpp"
 #include "dempnm/core/timer.hpp"
 #include "dempnm/coupling/coupling_parameters.hpp"
@@ -49,11 +50,6 @@ struct StudyOptions {
     int jobs = 0, threads = 0;
     bool plan = false, collect = false, quiet = false, check = false;
 };
-
-volatile std::sig_atomic_t g_stop = 0;
-void on_signal(int sig) {
-    g_stop = sig;
-}
 
 std::string read_text(const std::filesystem::path& p) {
     std::ifstream in(p);
@@ -352,13 +348,13 @@ void run_study(const StudyOptions& o) {
                          "study: stage 3/3, %zu triaxial test(s) to run (%zu kept), %d at "
                          "a time, %d thread(s) each\n",
                          todo, tests.size() - todo, jobs, threads);
-        std::signal(SIGINT, on_signal);
-        std::signal(SIGTERM, on_signal);
+        stop_on_signals();
         Progress progress("tests", o.quiet, 10.0);
         std::size_t next = 0, running = 0, finished = 0;
         Timer stage;
         while (true) {
-            while (g_stop == 0 && running < static_cast<std::size_t>(jobs) && next < tests.size()) {
+            while (stop_requested() == 0 && running < static_cast<std::size_t>(jobs) &&
+                   next < tests.size()) {
                 Test& t = tests[next++];
                 if (t.done)
                     continue;
@@ -372,9 +368,9 @@ void run_study(const StudyOptions& o) {
             for (auto& t : tests) {
                 if (t.pid < 0)
                     continue;
-                if (g_stop != 0)
+                if (stop_requested() != 0)
                     ::kill(t.pid, SIGTERM);
-                const int rc = wait_process(t.pid, g_stop != 0);
+                const int rc = wait_process(t.pid, stop_requested() != 0);
                 if (rc < 0)
                     continue;
                 t.pid = -1;
@@ -383,11 +379,11 @@ void run_study(const StudyOptions& o) {
                 --running;
                 ++finished;
                 t.done = rc == 0 && lab::test_complete(t.dir);
-                if (!t.done && g_stop == 0)
+                if (!t.done && stop_requested() == 0)
                     failed.push_back(t.name + " (exit " + std::to_string(rc) + ", see " +
                                      (t.dir / "log.txt").string() + ")");
             }
-            if (g_stop != 0)
+            if (stop_requested() != 0)
                 continue;
             // Progress: each test to run counts by the strain it has written (triaxial.csv) or,
             // once a test has finished in this session, by its running time against the mean
@@ -420,9 +416,7 @@ void run_study(const StudyOptions& o) {
             progress.update(todo > 0 ? work / static_cast<double>(todo) : 1.0, fig);
             std::this_thread::sleep_for(std::chrono::milliseconds(200));
         }
-        if (g_stop != 0)
-            throw NumericalError("study: stopped by signal " + std::to_string(g_stop) +
-                                 "; rerun the same command to resume");
+        throw_if_stopped(who); // "study: stopped by signal N; rerun the same command to resume"
         progress.finish(std::to_string(finished) + " test(s) run");
     }
     // 4. The analysis and the outputs.

@@ -64,6 +64,7 @@ void run_triaxial_command(const TriaxialOptions& o) {
         throw CLI::RequiredError("--out");
     run.out_dir = o.out;
     run.threads = use_threads(o.threads);
+    stop_on_signals();
     run.case_toml = "# dempnm 0.1.0, command 'triaxial', " + std::to_string(run.threads) +
                     " thread(s), --specimen " + o.specimen + "\n" + params.to_toml();
     const io::JsonObject j = lab::run_triaxial(tp, run, water.get());

@@ -113,6 +113,7 @@ void run_wet(const WetOptions& o) {
     if (o.out.empty())
         throw CLI::RequiredError("--out");
     const int threads = use_threads(o.threads);
+    stop_on_signals();
     const std::filesystem::path dir = o.out;
     std::filesystem::path work = dir;
     work += ".partial";

@@ -1,12 +1,11 @@
-// dempnm: the command-line front end. Nothing but argument parsing and dispatch lives here; every
-// subcommand is one cmd_<name>.cpp file.
-#include "commands.hpp"
-#include "dempnm/core/error.hpp"
-#include "dempnm/dem/pair_kernel.hpp"
+// dempnm: the command-line front end. Only what belongs to the process lives here (the OpenMP wait
+// policy, chosen before libgomp starts, and the signal handlers); the commands are the dempnm_cli
+// library (cli.hpp, one cmd_<name>.cpp file per subcommand), which the Python module links too.
+#include "case_util.hpp"
+#include "cli.hpp"
 
 #include <cstdio>
 #include <cstdlib>
-#include <exception>
 #include <string>
 #include <unistd.h>
 
@@ -81,32 +80,6 @@ void choose_wait_policy(int argc, char** argv) {
 
 int main(int argc, char** argv) {
     choose_wait_policy(argc, argv);
-    CLI::App app{"dempnm: coupled DEM and pore-network simulation of unsaturated granular soils"};
-    app.require_subcommand(1);
-    app.set_version_flag("--version", "dempnm 0.1.0");
-
-    // The table of subcommands: one line each.
-    dempnm::app::register_run(app);
-    dempnm::app::register_print_defaults(app);
-    dempnm::app::register_bench(app);
-    dempnm::app::register_prepare(app);
-    dempnm::app::register_swrc(app);
-    dempnm::app::register_study(app);
-    dempnm::app::register_wet(app);
-    dempnm::app::register_triaxial(app);
-
-    try {
-        // The pair kernel is chosen once, from the CPU or DEMPNM_PAIR_KERNEL (refused here if bad).
-        dempnm::dem::active_pair_kernel();
-        app.parse(argc, argv);
-    } catch (const CLI::ParseError& e) {
-        return app.exit(e);
-    } catch (const dempnm::InputError& e) {
-        std::fprintf(stderr, "dempnm: error: %s\n", e.what());
-        return 2;
-    } catch (const std::exception& e) {
-        std::fprintf(stderr, "dempnm: failed: %s\n", e.what());
-        return 1;
-    }
-    return 0;
+    dempnm::app::allow_signal_handlers(); // Ctrl-C stops a run cleanly (core/interrupt.hpp)
+    return dempnm::app::cli_main(argc, argv);
 }

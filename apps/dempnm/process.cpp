@@ -12,8 +12,22 @@
 extern char** environ;
 
 namespace dempnm::app {
+namespace {
+
+std::filesystem::path& executable_override() {
+    static std::filesystem::path p;
+    return p;
+}
+
+} // namespace
+
+void set_executable_path(const std::filesystem::path& exe) {
+    executable_override() = exe;
+}
 
 std::filesystem::path executable_path() {
+    if (!executable_override().empty())
+        return executable_override();
     std::error_code ec;
     auto p = std::filesystem::read_symlink("/proc/self/exe", ec);
     if (ec)
@@ -23,7 +37,12 @@ std::filesystem::path executable_path() {
 
 std::filesystem::path find_plot_script(const std::string& name) {
     std::error_code ec;
-    const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+    std::filesystem::path exe;
+    try {
+        exe = executable_path();
+    } catch (const std::runtime_error&) {
+        ec = std::make_error_code(std::errc::no_such_file_or_directory);
+    }
     if (!ec) {
         const auto installed = exe.parent_path().parent_path() / "share/dempnm/plot" / name;
         if (std::filesystem::exists(installed, ec))

@@ -9,8 +9,11 @@
 
 namespace dempnm::app {
 
-/// This executable (/proc/self/exe), for children that run dempnm itself.
+/// The dempnm executable, for children that run dempnm itself: this process's own
+/// (/proc/self/exe), unless set_executable_path() named another (the Python module, whose process
+/// is the interpreter, names the dempnm built beside it).
 std::filesystem::path executable_path();
+void set_executable_path(const std::filesystem::path& exe);
 
 /// A plot script: next to an installed executable (<prefix>/share/dempnm/plot/NAME, from
 /// `cmake --install`), else in the source tree (tools/plot/NAME); empty when neither exists.

@@ -3,9 +3,18 @@
 // redraws one line; when stderr is not a terminal it prints a plain line every `interval` seconds.
 #include "dempnm/core/timer.hpp"
 
+#include <functional>
 #include <string>
 
 namespace dempnm {
+
+/// Where progress also goes, besides stderr (the Python module's `progress=` callable): the stage,
+/// the fraction done, the key figures and whether it is the stage's final line. Called on the
+/// thread that reports, at most every 0.2 s per stage (and once at its end), also when quiet.
+using ProgressSink = std::function<void(const std::string& stage, double fraction,
+                                        const std::string& figures, bool done)>;
+/// Install `sink` (empty: none); returns the one it replaces.
+ProgressSink set_progress_sink(ProgressSink sink);
 
 class Progress {
   public:
@@ -29,6 +38,7 @@ class Progress {
     bool tty_;
     double interval_;
     double last_print_ = -1e30;
+    double last_sink_ = -1e30;
     bool finished_ = false;
     Timer timer_;
 };

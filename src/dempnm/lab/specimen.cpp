@@ -1,6 +1,7 @@
 #include "dempnm/lab/specimen.hpp"
 
 #include "dempnm/core/error.hpp"
+#include "dempnm/core/interrupt.hpp"
 #include "dempnm/core/timer.hpp"
 #include "dempnm/dem/measure.hpp"
 #include "dempnm/lab/cloud.hpp"
@@ -267,6 +268,7 @@ class Preparation {
         geo_.update_areas(s_);
         last_ = geo_.measure(s_);
         if (obs_) obs_(stage, s_, last_, progress(stage));
+        throw_if_stopped("prepare, " + stage); // (a preparation restarts: no checkpoint mid-way)
     }
 
     /// The fraction of the expected total number of steps done: the progress line's time left

@@ -1,6 +1,7 @@
 #include "dempnm/lab/stages.hpp"
 
 #include "dempnm/core/error.hpp"
+#include "dempnm/core/interrupt.hpp"
 #include "dempnm/dem/measure.hpp"
 
 #include <cmath>
@@ -27,6 +28,7 @@ std::int64_t run_chunks(dem::System& s, const SpecimenBoundary& boundary, std::i
         check_step_budget(s, max_steps, stage,
                           "step " + std::to_string(s.step_count) + ", unbalanced force ratio " +
                               std::to_string(dem::unbalanced_force_ratio(s)));
+        throw_if_stopped(stage);
     }
     return s.step_count - start;
 }

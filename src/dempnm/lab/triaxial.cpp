@@ -2,6 +2,7 @@
 
 #include "dempnm/core/bytes.hpp"
 #include "dempnm/core/error.hpp"
+#include "dempnm/core/interrupt.hpp"
 #include "dempnm/core/progress.hpp"
 #include "dempnm/core/timer.hpp"
 #include "dempnm/dem/contact_law.hpp"
@@ -845,6 +846,13 @@ class Triaxial {
             check_step_budget(s_, p_.max_steps, "shear",
                               "axial strain " + std::to_string(ea) + " of " +
                                   std::to_string(target));
+            if (!finished && stop_requested() != 0) {
+                // A checkpoint here, between two chunks, is a restart point like the periodic
+                // ones: a rerun resumes from it and ends as the run that went straight on.
+                checkpoint();
+                throw_if_stopped("triaxial, shear at axial strain " + std::to_string(ea) +
+                                 " (checkpoint written)");
+            }
         }
         progress.finish("axial strain " + std::to_string(axial_strain()));
     }

@@ -1,6 +1,7 @@
 #include "dempnm/lab/wetting.hpp"
 
 #include "dempnm/core/error.hpp"
+#include "dempnm/core/interrupt.hpp"
 #include "dempnm/core/timer.hpp"
 #include "dempnm/dem/measure.hpp"
 
@@ -190,6 +191,7 @@ class Wetting {
             geo_.update_areas(s_);
             set_servos(m);
             s_.run(chunk);
+            throw_if_stopped("wet, " + stage);
             geo_.update_areas(s_);
             const double strain =
                 height0_ > 0.0
