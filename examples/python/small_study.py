@@ -50,19 +50,24 @@ print(f"air-entry suction s_e = {summary['air_entry_suction_Pa'] / 1e3:.3g} kPa"
       if "air_entry_suction_Pa" in summary else "study done")
 
 r = dempnm.load(out)
-chi = r.tables["tables/fig4_chi_saturation"]
-swrc = r.summaries["swrc"]
+chi = r.tables["tables/fig4_chi_saturation"]  # one row per suction; chi is NaN at s = 0
 fig, ax = plt.subplots(figsize=(5, 4))
-for col, marker, label in [("chi_peak", "o", "peak"), ("chi_critical", "s", "end of test"),
-                           ("chi_consolidation", "^", "consolidation")]:
-    ax.plot(chi["degree_of_saturation"], chi[col], marker, label=label)
-ax.plot([0, 1], [0, 1], "k:", lw=0.8, label=r"$\chi = S_r$")
+ax.plot(chi["degree_of_saturation"], chi["chi_peak"], "o", mfc="none", ms=11, label="at the peak")
+ax.plot(chi["degree_of_saturation"], chi["chi_critical"], "s", ms=5, label="end of the test")
+ax.plot(chi["degree_of_saturation"], chi["chi_consolidation"], "^", label="after consolidation")
+for s_r, c, s in zip(chi["degree_of_saturation"], chi["chi_consolidation"], chi["suction_Pa"]):
+    if s > 0:
+        ax.annotate(f"s = {s / 1e3:g} kPa", (s_r, c), textcoords="offset points", xytext=(-30, 8),
+                    fontsize=8)
+ax.plot([0, 1], [0, 1], "k:", lw=0.8, label=r"$\chi = S_r$ (Bishop)")
 ax.set_xlabel(r"degree of saturation $S_r$")
 ax.set_ylabel(r"$\chi$")
-ax.set_xlim(0, 1.02)
-ax.set_title(f"{r.summaries['specimen']['particles']} spheres, suctions "
-             + ", ".join(f"{s / 1e3:g}" for s in chi["suction_Pa"]) + " kPa", fontsize=9)
-ax.legend(fontsize=8)
+ax.set_xlim(0, 1.05)
+ax.set_ylim(0, 1.05)
+ax.set_title(f"{r.summaries['specimen']['particles']} spheres, to "
+             f"{100 * case['triaxial.axial_strain_target']:g} % strain at I = "
+             f"{case['triaxial.inertial_number']:g} (a demonstration)", fontsize=9)
+ax.legend(fontsize=8, loc="upper left")
 fig.tight_layout()
 fig.savefig(f"{out}/chi_Sr.png", dpi=120)
 print(f"{out}/chi_Sr.png; the tables: {', '.join(n for n in r.tables if n.startswith('tables/'))}")

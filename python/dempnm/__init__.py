@@ -16,6 +16,7 @@ import csv as _csv
 import json as _json
 import os as _os
 import pathlib as _pathlib
+import threading as _threading
 import time as _time
 from collections.abc import Mapping as _Mapping
 
@@ -55,6 +56,10 @@ from ._dempnm import Error, InputError, NumericalError  # noqa: E402
 
 __all__ = ["run", "defaults", "schema", "load", "arguments", "commands", "Run", "Error",
            "InputError", "NumericalError"]
+
+# One run at a time in a process: the commands keep process-wide state (the thread count, the stop
+# request, the progress sink), as the one command of a `dempnm` process does.
+_one_run = _threading.Lock()
 
 # A study starts `dempnm triaxial` for its tests: the executable built beside this module.
 _dempnm.set_executable(_os.environ.get("DEMPNM_EXECUTABLE") or _dempnm.executable)
@@ -153,7 +158,14 @@ def run(command, case=None, out=None, threads=None, progress=None, **options):
     """
     if progress is not None and not callable(progress):
         raise TypeError("progress: expected a callable progress(stage, fraction, figures, done)")
-    _dempnm.run(arguments(command, case, out, threads, **options), progress)
+    args = arguments(command, case, out, threads, **options)
+    if not _one_run.acquire(blocking=False):
+        raise Error("dempnm.run: another run is in progress in this process (one at a time; a "
+                    "study runs its tests in parallel itself: study.jobs)")
+    try:
+        _dempnm.run(args, progress)
+    finally:
+        _one_run.release()
     if out is None or options.get("check") or options.get("plan"):
         return None
     path = _pathlib.Path(out) / "summary.json"

@@ -59,16 +59,26 @@ def specimens(work):
     (the GIL is released), and by the CLI."""
     py_dir, cli_dir = work / "spec_py", work / "spec_cli"
     calls, result, ticks = [], {}, [0]
+    started = threading.Event()
+
+    def record(*a):
+        calls.append(a)
+        started.set()
 
     def target():
         try:
             result["summary"] = dempnm.run("prepare", case=PREPARE, out=py_dir, threads=1,
-                                           quiet=True, progress=lambda *a: calls.append(a))
+                                           quiet=True, progress=record)
         except BaseException as e:  # noqa: B902 (reported by the test)
             result["error"] = e
 
     t = threading.Thread(target=target)
     t.start()
+    if started.wait(60) and t.is_alive():  # a second run beside it is refused
+        try:
+            dempnm.run("prepare", check=True)
+        except dempnm.Error as e:
+            result["second"] = str(e)
     while t.is_alive():
         ticks[0] += 1
         time.sleep(0.005)
@@ -78,7 +88,7 @@ def specimens(work):
     sets = [a for k, v in PREPARE.items() for a in ("--set", f"{k}={v!r}")]
     cli("prepare", *sets, "--out", str(cli_dir), "--threads", "1", "--quiet")
     return {"py": py_dir, "cli": cli_dir, "summary": result["summary"], "calls": calls,
-            "ticks": ticks[0]}
+            "ticks": ticks[0], "second": result.get("second")}
 
 
 def flatten(table, prefix=""):
@@ -124,6 +134,7 @@ def test_gil_released_and_progress(specimens):
     assert "prepare" in stages, stages
     assert all(0.0 <= c[1] <= 1.0 and isinstance(c[2], str) for c in calls)
     assert calls[-1][3] is True  # the final line
+    assert "another run is in progress" in specimens["second"], specimens["second"]
 
 
 def test_errors_carry_the_cli_messages(work):
