@@ -34,16 +34,22 @@ extern "C" void on_sigint(int sig) {
 }
 
 /// SIGINT asks the run for a clean stop while it holds this (only on Python's main thread, where
-/// Python itself handles signals); the interpreter's handler is back afterwards.
+/// Python itself handles signals, and unless SIGINT is ignored); the interpreter's handler is back
+/// afterwards.
 class SigintDuringRun {
   public:
     explicit SigintDuringRun(bool install) : installed_(install) {
         if (!installed_)
             return;
+        sigaction(SIGINT, nullptr, &previous_);
+        if (previous_.sa_handler == SIG_IGN) { // Ctrl-C is ignored in this process: it stays so
+            installed_ = false;
+            return;
+        }
         struct sigaction sa = {};
         sa.sa_handler = on_sigint;
         sigemptyset(&sa.sa_mask);
-        sigaction(SIGINT, &sa, &previous_);
+        sigaction(SIGINT, &sa, nullptr);
     }
     ~SigintDuringRun() {
         if (installed_)

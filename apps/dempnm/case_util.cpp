@@ -31,8 +31,12 @@ void stop_on_signals() {
     sa.sa_handler = on_stop_signal;
     sa.sa_flags = SA_RESETHAND; // the second signal ends the process
     sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, nullptr);
-    sigaction(SIGTERM, &sa, nullptr);
+    for (const int sig : {SIGINT, SIGTERM}) {
+        struct sigaction now = {};
+        sigaction(sig, nullptr, &now);
+        if (now.sa_handler != SIG_IGN) // an ignored signal (a shell's background job) stays so
+            sigaction(sig, &sa, nullptr);
+    }
 }
 
 ParamSet load_case(const std::string& command, const std::string& case_path,

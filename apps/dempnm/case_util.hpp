@@ -32,7 +32,7 @@ int use_threads(int requested);
 /// The commands that stop cleanly on request (prepare, wet, triaxial, study) call this before their
 /// work: where the process's main has allowed it (the CLI, not the Python module, which handles
 /// SIGINT itself), the first SIGINT or SIGTERM then asks for a stop (core/interrupt.hpp) and a
-/// second one ends the process.
+/// second one ends the process. A signal the process was started ignoring stays ignored.
 void stop_on_signals();
 /// Allow stop_on_signals() to install its handlers (the CLI's main).
 void allow_signal_handlers();

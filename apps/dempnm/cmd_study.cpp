@@ -249,6 +249,7 @@ void run_study(const StudyOptions& o) {
     const std::filesystem::path specimen_dir =
         o.specimen.empty() ? dir / "specimen"
                            : std::filesystem::absolute(o.specimen).lexically_normal();
+    stop_on_signals(); // a stop between the stages and the tests' chunks
     if (!o.collect) {
         start_run_folder(dir, params, who, threads);
         // 1. The specimen.
@@ -279,6 +280,7 @@ void run_study(const StudyOptions& o) {
         } else if (!o.quiet) {
             std::fprintf(stderr, "study: stage 2/3, the SWRC: kept\n");
         }
+        throw_if_stopped(who);
         // 2b. The capillary-stress estimate of the coupling's choices (no DEM run).
         const int points = static_cast<int>(params.integer("study.sensitivity_points"));
         if (points > 0 && !tri_schema.empty() &&
@@ -292,6 +294,7 @@ void run_study(const StudyOptions& o) {
                                                         points));
         }
     }
+    throw_if_stopped(who);
     // 3. The tests.
     io::ensure_directory(dir / "tests");
     const std::filesystem::path case_file = dir / "tests" / "triaxial.toml";
@@ -348,7 +351,6 @@ void run_study(const StudyOptions& o) {
                          "study: stage 3/3, %zu triaxial test(s) to run (%zu kept), %d at "
                          "a time, %d thread(s) each\n",
                          todo, tests.size() - todo, jobs, threads);
-        stop_on_signals();
         Progress progress("tests", o.quiet, 10.0);
         std::size_t next = 0, running = 0, finished = 0;
         Timer stage;

@@ -40,10 +40,9 @@ std::filesystem::path find_plot_script(const std::string& name) {
     std::filesystem::path exe;
     try {
         exe = executable_path();
-    } catch (const std::runtime_error&) {
-        ec = std::make_error_code(std::errc::no_such_file_or_directory);
+    } catch (const std::runtime_error&) { // no /proc: the source tree only
     }
-    if (!ec) {
+    if (!exe.empty()) {
         const auto installed = exe.parent_path().parent_path() / "share/dempnm/plot" / name;
         if (std::filesystem::exists(installed, ec))
             return installed;

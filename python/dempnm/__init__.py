@@ -54,6 +54,9 @@ _choose_wait_policy()
 from . import _dempnm  # noqa: E402  (after the wait policy)
 from ._dempnm import Error, InputError, NumericalError  # noqa: E402
 
+for _e in (Error, InputError, NumericalError):
+    _e.__module__ = __name__  # "dempnm.InputError" in a traceback
+
 __all__ = ["run", "defaults", "schema", "load", "arguments", "commands", "Run", "Error",
            "InputError", "NumericalError"]
 
@@ -155,6 +158,8 @@ def run(command, case=None, out=None, threads=None, progress=None, **options):
     dempnm.NumericalError or dempnm.Error (a failed run; the CLI's "dempnm: failed: ..."), or
     KeyboardInterrupt after Ctrl-C once the run has stopped cleanly: run the same call again to
     resume (a triaxial test from its checkpoint, a study from its finished stages and tests).
+    Ctrl-C reaches a run on Python's main thread; a run on another thread is stopped by an
+    exception from its progress callable. One run at a time in a process.
     """
     if progress is not None and not callable(progress):
         raise TypeError("progress: expected a callable progress(stage, fraction, figures, done)")

@@ -2,7 +2,8 @@
 # `dempnm triaxial` end to end on a 300-sphere dense specimen sheared to 1 % at I = 1e-2: the
 # contract's CSV header and summary fields, q rising from 0 to a peak, 1 and 2
 # threads bit-identical, a run killed after a checkpoint along the shear resumes from it (it says
-# so, at that checkpoint's step) bit-identical; the membrane's measured lateral stress near σ3 and
+# so, at that checkpoint's step) bit-identical, and so does one stopped by SIGTERM (a clean stop
+# that writes its checkpoint first); the membrane's measured lateral stress near σ3 and
 # equal to the contacts' Love–Weber radial stress at the end of consolidation; the "paper" preset
 # (α = 0.7 on the particle velocity) named in summary.json and refused with a conflicting key; the
 # box test (lateral_boundary = "box", side walls at σ3); bad
@@ -141,6 +142,28 @@ assert resumed["resumed_from_step"] == at, (resumed["resumed_from_step"], at)
 assert at > resumed["shear_start_step"], (at, resumed["shear_start_step"])
 PY
     cmp -s t1/triaxial.csv t3/triaxial.csv || fail "the resumed run differs from the uninterrupted one"
+fi
+
+# SIGTERM (as a study stops its tests; SIGINT, Ctrl-C, the same, but a shell's background job
+# ignores it) along the shear is a clean stop: a checkpoint at that step, exit 143 and a message
+# that says how to resume; the same command then resumes from it to the uninterrupted result.
+"$DEMPNM" triaxial tx.toml --specimen spec --out t4 --threads 1 --quiet >t4.log 2>&1 &
+pid=$!
+while kill -0 "$pid" 2>/dev/null && [[ ! -s t4/triaxial.state ]]; do sleep 0.02; done
+kill -TERM "$pid" 2>/dev/null
+wait "$pid"
+rc=$?
+if [[ $rc -eq 0 ]]; then
+    echo "note: the run ended before the SIGTERM reached it"
+else
+    [[ $rc -eq 143 ]] || fail "SIGTERM: exit $rc, expected 143"$'\n'"$(cat t4.log)"
+    grep -q "stopped: triaxial, shear .*checkpoint written.*rerun the same command to resume" t4.log ||
+        fail "SIGTERM: no clean-stop message"$'\n'"$(cat t4.log)"
+    [[ ! -e t4/summary.json ]] || fail "SIGTERM: a summary.json was written"
+    at=$(state_step t4/triaxial.state)
+    expect_ok "triaxial resumed after SIGTERM" triaxial tx.toml --specimen spec --out t4 --threads 1 --quiet
+    grep -q "\"resumed_from_step\": $at," t4/summary.json || fail "SIGTERM: not resumed from step $at"
+    cmp -s t1/triaxial.csv t4/triaxial.csv || fail "SIGTERM: the resumed run differs from the uninterrupted one"
 fi
 
 finish

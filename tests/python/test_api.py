@@ -195,17 +195,25 @@ def test_ctrl_c_stops_a_triaxial_test_resumably(specimens, work):
     sent = []
 
     def interrupt(stage, fraction, figures, done):
-        if stage == "shear" and fraction > 0.6 and not sent:
+        # At the shear's first progress report (its first output row): the run stops after that
+        # chunk, whatever the machine's speed.
+        if stage == "shear" and not done and not sent:
             sent.append(fraction)
             os.kill(os.getpid(), signal.SIGINT)
 
-    with pytest.raises(KeyboardInterrupt, match="stopped by signal 2; rerun the same command"):
-        dempnm.run("triaxial", case=TRIAXIAL, specimen=spec, out=out, threads=1, quiet=True,
-                   progress=interrupt)
+    # Python's own Ctrl-C handling for the test (a shell starts a background job with SIGINT
+    # ignored, and the module leaves an ignored SIGINT ignored).
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        with pytest.raises(KeyboardInterrupt, match="stopped by signal 2; rerun the same command"):
+            dempnm.run("triaxial", case=TRIAXIAL, specimen=spec, out=out, threads=1, quiet=True,
+                       progress=interrupt)
+        # Python's handler is back after the run.
+        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    finally:
+        signal.signal(signal.SIGINT, before)
     assert sent and (out / "triaxial.checkpoint").is_file()
     assert not (out / "summary.json").exists()
-    # Python's own SIGINT handling is back.
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
 
     summary = dempnm.run("triaxial", case=TRIAXIAL, specimen=spec, out=out, threads=1, quiet=True)
     with open(straight / "summary.json") as f:
