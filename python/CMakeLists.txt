@@ -13,7 +13,7 @@ if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
 endif()
 find_package(Python3 COMPONENTS Interpreter Development.Module)
 if(Python3_FOUND)
-    find_package(pybind11 CONFIG)
+    find_package(pybind11 CONFIG QUIET)
 endif()
 if(NOT Python3_FOUND OR NOT pybind11_FOUND)
     message(STATUS "dempnm: the Python module is not built (needs python3-dev and pybind11-dev: "

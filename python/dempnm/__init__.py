@@ -181,14 +181,11 @@ def run(command, case=None, out=None, threads=None, progress=None, **options):
 
 
 def _column(values):
-    """One CSV column as a numpy array: int64 where every entry is an integer, float64 where every
-    entry is a number (an empty entry is NaN), else text."""
+    """One CSV column as a numpy array: float64 where every entry is a number (an empty entry is
+    NaN; steps and indices are exact up to 2**53), else text. Float whatever the entries look
+    like, so that a column's type does not depend on its values (a suction of 20000 or 2.5e4)."""
     import numpy as np
 
-    try:
-        return np.array([int(v) for v in values], dtype=np.int64)
-    except ValueError:
-        pass
     try:
         return np.array([float(v) if v != "" else float("nan") for v in values], dtype=np.float64)
     except ValueError:
@@ -196,7 +193,8 @@ def _column(values):
 
 
 def read_table(path):
-    """A CSV table of a run folder as a dict of columns (header name -> numpy array)."""
+    """A CSV table of a run folder as a dict of columns (header name -> numpy array: float64, or
+    text for a column of names)."""
     with open(path, newline="") as f:
         rows = list(_csv.reader(f))
     if not rows:

@@ -178,7 +178,8 @@ def test_load(specimens):
     packing = r["packing"]
     assert all(isinstance(c, np.ndarray) and len(c) == 300 for c in packing.values())
     prep = r.tables["curves/preparation"]
-    assert prep["step"].dtype == np.int64 and prep["void_ratio"].dtype == np.float64
+    assert prep["step"].dtype == np.float64 and prep["void_ratio"].dtype == np.float64
+    assert np.all(np.diff(prep["step"]) >= 0) and np.all(prep["step"] == np.round(prep["step"]))
     assert prep["stage"].dtype.kind == "U"
     assert prep["void_ratio"][-1] == pytest.approx(r.summary["void_ratio"], rel=1e-6)
     with pytest.raises(FileNotFoundError):
