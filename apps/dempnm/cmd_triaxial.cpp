@@ -40,13 +40,7 @@ void run_triaxial_command(const TriaxialOptions& o) {
         coupling::CouplingOptions co = coupling::coupling_options(params);
         co.suction = o.suction;
         const bool membrane = tp.lateral_boundary == "membrane";
-        if (membrane && co.model == coupling::WaterModel::pore_pressure)
-            throw InputError(
-                "coupling.model = 'pore_pressure' with triaxial.lateral_boundary = 'membrane': "
-                "the membrane's share of the water's pull is built but its consolidation does not "
-                "reach equilibrium yet (docs/coupling.md); expected triaxial.lateral_boundary = "
-                "'cylinder' or coupling.model = 'interfacial_area'");
-        co.lateral_pull_on_cylinder = !membrane; // else the membrane takes the pull
+        co.lateral_pull_on_cylinder = !membrane; // else the membrane takes the pull (pore pressure)
         water = std::make_unique<lab::CapillaryWater>(
             co, [membrane](const dem::System& s) { return lab::mould_outline(s, membrane); });
     }

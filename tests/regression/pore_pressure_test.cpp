@@ -5,14 +5,21 @@
 //   σ_net;
 // * the stress partition boundary = contact + fluid holds within 1 % on every axis, at saturation
 //   and with air in the specimen;
-// * bit-identical on 1 and 2 threads, and across a checkpoint and restart of the coupled run.
+// * bit-identical on 1 and 2 threads, and across a checkpoint and restart of the coupled run;
+// * the same Terzaghi check under the flexible membrane, in the triaxial test's consolidation:
+//   the membrane passes the water's pull T on to the skeleton, so χ from the contact stress is
+//   T / s on the mantle and (T_top + T_bottom) / 2s on the platens, ≈ 1 at S_r = 1, with the net
+//   lateral stress at σ3 and the partition boundary = contact + fluid within 2 %.
 #include "dempnm/core/error.hpp"
 #include "dempnm/core/parameters.hpp"
 #include "dempnm/coupling/capillary.hpp"
 #include "dempnm/dem/dem_parameters.hpp"
 #include "dempnm/dem/measure.hpp"
 #include "dempnm/io/checkpoint.hpp"
+#include "dempnm/io/json_read.hpp"
 #include "dempnm/lab/specimen.hpp"
+#include "dempnm/lab/triaxial.hpp"
+#include "dempnm/lab/water_coupling.hpp"
 #include "dempnm/lab/wetting.hpp"
 
 #include "small_specimens.hpp"
@@ -155,6 +162,76 @@ TEST(PorePressure, RestartWithTheFluidChannelIsBitIdentical) {
     other.model = coupling::WaterModel::interfacial_area;
     coupling::CapillaryCoupling wc(other);
     EXPECT_THROW(wc.load_state(extra), InputError) << "a resumed run must keep the model";
+}
+
+TEST(PorePressure, MembraneTriaxialAtSaturationCarriesNetStressPlusSuction) {
+    // A 500-sphere dense specimen (300 spheres do not come to rest under the membrane even dry:
+    // unbalanced-force ratio 0.02-0.03 after 300,000 steps a stage; docs/coupling.md), seated
+    // under the membrane at the preparation stress, unloaded to σ3 = 10 kPa, wetted at
+    // s = 10 kPa (below the air entry) with the pore-pressure model and sheared by 1e-4 only.
+    const double s = 10e3, sigma3 = 10e3;
+    const auto dir = std::filesystem::temp_directory_path() / "dempnm_membrane_pore_pressure";
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir / "specimen");
+    io::save_checkpoint(dir / "specimen" / "specimen.checkpoint",
+                        test::small_specimen(500, 11.7e-6, 34.5e-6));
+    TriaxialParams p;
+    p.lateral_boundary = "membrane";
+    p.confining_stress = sigma3;
+    p.axial_strain_target = 1e-4;
+    p.critical_window = 1e-4;
+    p.peak_window = 0.0;
+    p.output_strain_interval = 1e-4;
+    p.inertial_number = 1e-2;
+    TriaxialRun run;
+    run.specimen_dir = dir / "specimen";
+    run.out_dir = dir / "out";
+    run.quiet = true;
+    run.has_suction = true;
+    run.suction = s;
+    coupling::CouplingOptions co = pressure_options(s);
+    co.lateral_pull_on_cylinder = false; // the membrane takes it
+    CapillaryWater water(co, [](const dem::System& sys) { return mould_outline(sys, true); });
+    (void)run_triaxial(p, run, &water);
+    const io::JsonValue j = io::read_json_file(run.out_dir / "summary.json");
+    std::filesystem::remove_all(dir);
+
+    const auto at = [&](const std::string& path) { return j.number_at(path); };
+    const io::JsonValue* reached = j.find("consolidation.equilibrium_reached");
+    ASSERT_NE(reached, nullptr);
+    EXPECT_TRUE(reached->boolean) << "unbalanced-force ratio "
+                                  << at("consolidation.unbalanced_force_ratio");
+    EXPECT_GT(at("consolidation.degree_of_saturation"), 0.99);
+    // The water's pull on the boundary: the mantle and the bottom platen stay wetted; air enters
+    // only some of the top platen's widest pores.
+    const double t_lat = at("water.fluid_tension_Pa.lateral");
+    const double t_top = at("water.fluid_tension_Pa.top");
+    const double t_bottom = at("water.fluid_tension_Pa.bottom");
+    EXPECT_GT(t_lat, 0.99 * s);
+    EXPECT_LE(t_lat, s);
+    EXPECT_NEAR(t_bottom, s, 1e-9 * s);
+    EXPECT_GT(t_top, 0.75 * s);
+    // Net boundary stresses on σ3. The membrane's is what it exerts less the water's pull, and
+    // its stress control sets it every chunk from the share of its pressure that it exerts, so
+    // it is σ3 up to that share's change within a chunk (1e-3: without the gain on the pull the
+    // net stress would be σ3 − (1 − share) T, 1.5 % low here). The platens: the consolidation's
+    // 2 % tolerance.
+    EXPECT_NEAR(at("consolidation.radial_stress_Pa"), sigma3, 1e-3 * sigma3);
+    EXPECT_NEAR(at("consolidation.axial_stress_Pa"), sigma3, 0.02 * sigma3);
+    // χ from the contact stress. Radially against its closed form from the mantle's pull: the
+    // interior is saturated, so the spheres next to the mantle feel no net pressure and the
+    // skeleton carries the net stress plus the pull, χ = T / s, within the partition's 1 % of
+    // σ3 = 0.01 s; and ≈ 1 (the pull 0.99-1 s). Axially the top platen's drained pores pull
+    // less, but the menisci over them pull the top spheres down instead (the water body ends at
+    // them), so χ_axial is the fluid's whole axial stress over s (the partition), still ≈ 1.
+    const double chi = at("consolidation.chi"), chi_axial = at("consolidation.chi_axial");
+    EXPECT_NEAR(chi, t_lat / s, 0.01);
+    EXPECT_NEAR(chi, 1.0, 0.02);
+    EXPECT_NEAR(chi_axial, -at("consolidation.capillary_axial_stress_Pa") / s, 0.02);
+    EXPECT_NEAR(chi_axial, 1.0, 0.04);
+    // Boundary = contact + fluid (pressure, menisci, pull) on both directions.
+    EXPECT_LT(at("consolidation.stress_partition_error"), 0.02);
+    EXPECT_EQ(at("escaped_particles"), 0.0);
 }
 
 } // namespace dempnm::lab

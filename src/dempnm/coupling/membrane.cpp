@@ -369,7 +369,7 @@ void Membrane::compute_forces(const dem::ParticleStore& ps) {
             q.z() = z_platen[r.platen[c]];
         return q;
     };
-    force_pressure_ = p_.pressure + fluid_tension_;
+    force_pressure_ = p_.pressure + fluid_gain_ * fluid_tension_;
     const double p = force_pressure_ * scale_;
     const double tri = -p / 6.0, quad = -p / 4.0; // ½ of the cross product, over 3 or 2 corners
     std::fill(vertex_force_.begin(), vertex_force_.end(), Vec3::Zero());
@@ -565,7 +565,10 @@ std::vector<std::vector<Vec3>> Membrane::facet_polygons() const {
 
 std::string Membrane::save_state() const {
     std::string b;
-    put(b, std::uint32_t{fluid_tension_ != 0.0 ? 3u : 2u});
+    // Version 2: no water; 4: the fluid tension and its gain follow (3, the tension alone, is
+    // still read).
+    const bool water = fluid_tension_ != 0.0 || fluid_gain_ != 1.0;
+    put(b, std::uint32_t{water ? 4u : 2u});
     put(b, p_.pressure);
     put(b, static_cast<std::uint64_t>(vertex_id_.size()));
     for (std::size_t k = 0; k < vertex_id_.size(); ++k) {
@@ -588,17 +591,19 @@ std::string Membrane::save_state() const {
     for (std::int64_t id : escaped_)
         put(b, id);
     put(b, scale_);
-    if (fluid_tension_ != 0.0) // version 3
+    if (water) { // version 4
         put(b, fluid_tension_);
+        put(b, fluid_gain_);
+    }
     return b;
 }
 
 void Membrane::load_state(const std::string& b) {
     std::size_t at = 0;
     const auto version = get<std::uint32_t>(b, at);
-    if (version != 2 && version != 3)
+    if (version < 2 || version > 4)
         throw InputError("membrane state: unknown version " + std::to_string(version) +
-                         " (expected 2 or 3)");
+                         " (expected 2, 3 or 4)");
     p_.pressure = get<double>(b, at);
     const auto nv = get<std::uint64_t>(b, at);
     vertex_id_.resize(nv);
@@ -634,6 +639,7 @@ void Membrane::load_state(const std::string& b) {
         escaped_.insert(get<std::int64_t>(b, at));
     scale_ = get<double>(b, at);
     fluid_tension_ = version >= 3 ? get<double>(b, at) : 0.0;
+    fluid_gain_ = version >= 4 ? get<double>(b, at) : 1.0;
     if (at != b.size())
         throw InputError("membrane state: " + std::to_string(b.size() - at) + " trailing bytes");
     build_edges();

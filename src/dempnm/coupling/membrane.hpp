@@ -104,9 +104,16 @@ class Membrane final : public dem::ForceHook {
     void set_pressure(double p) { p_.pressure = p; }
     /// The pore water's pull on the membrane, |u_w| × its wetted fraction [Pa] (the pore-pressure
     /// model): the membrane transmits it to the particles, so they are pressed with pressure() +
-    /// fluid_tension() while the net lateral stress stays pressure() (docs/coupling.md).
+    /// fluid_gain() × fluid_tension(), and its net lateral stress is what it exerts less the
+    /// pull (net_lateral_stress; docs/coupling.md).
     double fluid_tension() const { return fluid_tension_; }
     void set_fluid_tension(double t) { fluid_tension_ = t; }
+    /// The factor on the fluid tension in the forces (1 by default): the stress control sets it
+    /// to 1 / exerted_fraction(), as it sets the pressure to σ3 / exerted_fraction(), so that the
+    /// surface model passes on the whole pull (what the membrane exerts is then σ3 + T, not
+    /// σ3 + 0.98 T on a 300-sphere specimen).
+    double fluid_gain() const { return fluid_gain_; }
+    void set_fluid_gain(double g) { fluid_gain_ = g; }
     const MembraneParams& params() const { return p_; }
 
     /// Shape from the current positions.
@@ -128,6 +135,12 @@ class Membrane final : public dem::ForceHook {
     /// (x_k − a − r_k F̂_k), a on the axis of cylinders[0]. Equals the set pressure for a closed
     /// round membrane; lower when the surface has a hole.
     double lateral_stress() const;
+    /// The net lateral stress on the specimen [Pa]: lateral_stress() less the pore water's pull
+    /// on the membrane, fluid_tension() (the water pulls the membrane inward with T over its
+    /// area, so of what the membrane exerts on the particles T is the water's and the rest the
+    /// cell pressure's; the Love–Weber fluid stress counts the same T: lab/water_coupling.cpp).
+    /// Equal to lateral_stress() without water.
+    double net_lateral_stress() const { return lateral_stress() - fluid_tension_; }
     /// lateral_stress() over the pressure its forces were computed with (1 without forces): the
     /// share of the pressure that the surface model passes on to the specimen (1 for a smooth
     /// cylinder; 0.97–0.98 on the rough surfaces of 300–1,000-sphere specimens).
@@ -202,9 +215,11 @@ class Membrane final : public dem::ForceHook {
     double mean_radius_ = 0.0;
     /// A_d / A of the offset correction, refreshed between chunks (refresh_scale).
     double scale_ = 1.0;
-    /// The pressure (+ fluid tension) of the last computed forces (scratch: recomputed each step).
+    /// The pressure (+ gain × fluid tension) of the last computed forces (scratch: recomputed
+    /// each step).
     double force_pressure_ = 0.0;
     double fluid_tension_ = 0.0;
+    double fluid_gain_ = 1.0;
     std::size_t open_edges_ = 0, max_open_edges_ = 0;
     std::int64_t rebuilds_ = 0;
     std::int64_t built_at_step_ = 0;

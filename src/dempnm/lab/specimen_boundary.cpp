@@ -64,7 +64,9 @@ double SpecimenBoundary::lateral_stress(const dem::System& s) const {
         return 0.25 * (s.planes[2].stress() + s.planes[3].stress() + s.planes[4].stress() +
                        s.planes[5].stress());
     case LateralBoundary::membrane:
-        return membrane_->lateral_stress(); // from its forces on the particles, not the set value
+        // From its forces on the particles, not the set value; net of the pore water's pull
+        // on it (the pore-pressure model), as the mould's and the walls' stresses are.
+        return membrane_->net_lateral_stress();
     }
     return 0.0;
 }
@@ -126,8 +128,16 @@ void SpecimenBoundary::servo(dem::System& s, double axial, double lateral,
         // specimen (Membrane::lateral_stress, consistent with the Love–Weber stress) is a few %
         // below its pressure on a rough surface (the radius-offset model is exact for a smooth
         // cylinder: 0.973 of it on the 1,000-sphere demo specimen, whose consolidation could then
-        // never meet a 2 % tolerance), so the pressure is the target over that share.
-        membrane_->set_pressure(lateral / std::clamp(membrane_->exerted_fraction(), 0.8, 1.25));
+        // never meet a 2 % tolerance), so the pressure is the target over that share. The
+        // pore water's pull T (pore-pressure model) is passed on through the same surface, so it
+        // is scaled alike: the membrane then exerts σ3 + T, the skeleton carries σ3 + T and the
+        // net stress (net_lateral_stress) is σ3. Without that gain a 300-sphere specimen at
+        // 10 kPa got 0.979 T (docs/coupling.md).
+        {
+            const double share = std::clamp(membrane_->exerted_fraction(), 0.8, 1.25);
+            membrane_->set_pressure(lateral / share);
+            membrane_->set_fluid_gain(1.0 / share);
+        }
         break;
     }
 }

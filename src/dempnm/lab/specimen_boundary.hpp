@@ -34,7 +34,8 @@ class SpecimenBoundary {
     /// Top platen stress [Pa] (its loaded area must be current: update_areas).
     double axial_stress(const dem::System& s) const;
     /// Mould stress, mean of the side walls, or the radial stress that the membrane's forces on
-    /// the particles exert (coupling::Membrane::lateral_stress; not its set pressure) [Pa].
+    /// the particles exert less the pore water's pull on it (coupling::Membrane::
+    /// net_lateral_stress; not its set pressure) [Pa]: the net stress, as the walls'.
     double lateral_stress(const dem::System& s) const;
 
     /// Set the walls' loaded areas (servo targets, stresses) from the current geometry.

@@ -34,13 +34,16 @@ std::int64_t run_chunks(dem::System& s, const SpecimenBoundary& boundary, std::i
 EquilibriumReport servo_to_equilibrium(
     dem::System& s, const SpecimenBoundary& boundary, const EquilibriumTarget& t,
     std::int64_t chunk, std::int64_t max_steps, const std::string& stage,
-    const std::function<void(const dem::System&, const EquilibriumReport&)>& observe) {
+    const std::function<void(const dem::System&, const EquilibriumReport&)>& observe,
+    const std::function<void(dem::System&)>& update) {
     EquilibriumReport r;
     std::deque<double> volumes;
     boundary.update_areas(s);
     boundary.servo(s, t.axial_stress, t.lateral_stress, t.max_strain_rate);
     const std::int64_t start = s.step_count;
     run_chunks(s, boundary, chunk, max_steps, stage, [&](dem::System& sys) {
+        if (update)
+            update(sys);
         boundary.servo(sys, t.axial_stress, t.lateral_stress, t.max_strain_rate);
         r.axial_stress = boundary.axial_stress(sys);
         r.bottom_axial_stress = sys.planes[SpecimenBoundary::bottom].stress();

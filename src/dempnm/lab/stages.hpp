@@ -57,10 +57,13 @@ struct EquilibriumReport {
 /// the servo drives the top one, and the fixed bottom one must carry the same stress (a mean
 /// unbalanced-force ratio of a few 1e-3 still allowed a specimen whose bottom platen carried 7 %
 /// less than its top one, 500 spheres under the membrane). `observe` (may be empty) is called
-/// after every chunk with the current report.
+/// after every chunk with the current report. `update` (may be empty) runs after every chunk
+/// before the servo and the measures: the water coupling's network update policy and fluid
+/// refresh, so that a wetting stage relaxes under the forces of the current geometry.
 EquilibriumReport servo_to_equilibrium(
     dem::System& s, const SpecimenBoundary& boundary, const EquilibriumTarget& target,
     std::int64_t chunk, std::int64_t max_steps, const std::string& stage,
-    const std::function<void(const dem::System&, const EquilibriumReport&)>& observe);
+    const std::function<void(const dem::System&, const EquilibriumReport&)>& observe,
+    const std::function<void(dem::System&)>& update = {});
 
 } // namespace dempnm::lab

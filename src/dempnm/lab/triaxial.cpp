@@ -196,6 +196,14 @@ std::string triaxial_csv_row(const TriaxialRow& r) {
     return b;
 }
 
+double stress_partition_error(const TriaxialRow& r) {
+    const auto misfit = [](double b, double c, double w) {
+        return b != 0.0 ? std::abs(b - (c + w)) / std::abs(b) : 0.0;
+    };
+    return std::max(misfit(r.axial_stress, r.contact_axial_stress, r.capillary_axial_stress),
+                    misfit(r.radial_stress, r.contact_radial_stress, r.capillary_radial_stress));
+}
+
 namespace {
 
 double friction_angle_deg(double s1, double s3) {
@@ -615,8 +623,14 @@ class Triaxial {
         if (water_) {
             water_->attach(s_);
             pass_fluid_tension();
+            // The network follows the wetting's rearrangement (update policy, fluid refresh),
+            // as in `dempnm wet`, and the membrane the water's pull of the current network.
+            const auto follow_water = [&](dem::System& s) {
+                water_->after_chunk(s, 0.0);
+                pass_fluid_tension();
+            };
             eq = servo_to_equilibrium(s_, boundary_, target, p_.chunk, p_.max_steps, "wetting",
-                                      observe);
+                                      observe, follow_water);
         }
         st_.equilibrium_reached = eq.reached ? 1.0 : 0.0;
         st_.consolidation_ufr = eq.unbalanced_force_ratio;
@@ -874,6 +888,7 @@ class Triaxial {
             .add("contact_radial_stress_Pa", c.contact_radial_stress)
             .add("contact_axial_stress_Pa", c.contact_axial_stress)
             .add("capillary_radial_stress_Pa", c.capillary_radial_stress)
+            .add("capillary_axial_stress_Pa", c.capillary_axial_stress)
             .add("axial_stress_Pa", c.axial_stress)
             .add("radial_stress_Pa", c.radial_stress)
             .add("steps", st_.consolidation_steps)
@@ -885,7 +900,8 @@ class Triaxial {
             .add("membrane_seating_steps", static_cast<std::int64_t>(st_.seating_steps))
             .add("membrane_seating_equilibrium_reached", st_.seating_reached > 0.5)
             .add("membrane_seating_void_ratio", st_.seating_void_ratio)
-            .add("volume_m3", st_.v0);
+            .add("volume_m3", st_.v0)
+            .add("stress_partition_error", stress_partition_error(c));
         io::JsonObject j;
         j.add("preset", p_.preset);
         if (p_.preset == "paper") {
@@ -911,11 +927,17 @@ class Triaxial {
                 cons.add("chi", (c.contact_radial_stress - c.radial_stress) / s);
             else
                 cons.add_null("chi");
+            // Axial χ likewise (the platens' net stress): Terzaghi at saturation gives 1 on both.
+            if (s > 0.0)
+                cons.add("chi_axial", (c.contact_axial_stress - c.axial_stress) / s);
+            else
+                cons.add_null("chi_axial");
         } else {
             j.add_null("suction_Pa");
             cons.add_null("degree_of_saturation");
             cons.add_null("mean_beta");
             cons.add_null("chi");
+            cons.add_null("chi_axial");
         }
         const std::int64_t shear_steps = s_.step_count - st_.shear_start_step;
         j.add("confining_stress_Pa", p_.confining_stress)
@@ -962,6 +984,10 @@ class Triaxial {
                 .add("max_open_edges", membrane_.max_open_edges())
                 .add("area_m2", g.area)
                 .add("offset_m", g.offset)
+                .add("pressure_Pa", membrane_.pressure())
+                .add("fluid_tension_Pa", membrane_.fluid_tension())
+                .add("fluid_gain", membrane_.fluid_gain())
+                .add("exerted_fraction", membrane_.exerted_fraction())
                 .add("rebuild_interval", p_.membrane.rebuild_interval)
                 .add("rebuild_displacement", p_.membrane.rebuild_displacement);
             j.add("membrane", mem);
@@ -969,6 +995,15 @@ class Triaxial {
         if (water_) {
             io::JsonObject w;
             water_->report(w);
+            // The pore water's pull on the boundary at the end of the test [Pa] (pore pressure;
+            // 0 otherwise): the platens', and the mantle's, taken by the mould or the membrane.
+            io::JsonObject pull;
+            pull.add("bottom", s_.planes[SpecimenBoundary::bottom].fluid_tension)
+                .add("top", s_.planes[SpecimenBoundary::top].fluid_tension)
+                .add("lateral", membrane()             ? membrane_.fluid_tension()
+                                : s_.cylinders.empty() ? 0.0
+                                                       : s_.cylinders[0].fluid_tension);
+            w.add("fluid_tension_Pa", pull);
             j.add("water", w);
         }
         io::write_text_file(run_.out_dir / "summary.json", j.pretty() + "\n");

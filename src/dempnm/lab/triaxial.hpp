@@ -114,6 +114,12 @@ struct TriaxialRow {
            degree_of_saturation = 0, coordination = 0, mechanical_coordination = 0,
            fabric_anisotropy = 0, inertial_number = 0;
 };
+/// The stress partition of a row: the largest of |b − (c + w)| / |b| over the axial and the
+/// radial direction, b the net boundary stress (platens; mould, walls or the membrane's net
+/// lateral stress), c the contact stress and w the water's (capillary_*: the capillary pairs,
+/// or the pore water's pressure, menisci and pull on the boundary). 0 at equilibrium; a
+/// boundary term the stress measures miss shows up here (docs/coupling.md).
+double stress_partition_error(const TriaxialRow& r);
 std::string triaxial_csv_header();
 std::string triaxial_csv_row(const TriaxialRow& r);
 

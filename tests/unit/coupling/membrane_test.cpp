@@ -389,11 +389,27 @@ TEST(Membrane, WaterPullAddsToThePressureOnTheParticlesAndSurvivesItsState) {
     for (std::size_t k = 0; k < f.size(); ++k)
         EXPECT_LT((f[k] - e[k]).norm(), 1e-12 * std::max(1e-30, e[k].norm())) << k;
     EXPECT_EQ(wet.pressure(), 10e3) << "the net lateral stress stays sigma_3";
+    // The net lateral stress is what the membrane exerts less the pull.
+    EXPECT_NEAR(wet.net_lateral_stress(), wet.lateral_stress() - 7e3, 1e-9 * 7e3);
+    // The gain scales the pull alone (the stress control sets it to 1 / exerted share): with
+    // gain g the particles are pressed as by σ3 + g T.
+    wet.set_fluid_gain(1.5);
+    const auto fg = membrane_forces(g.s, wet);
+    Rings k = make_rings(24, 8, 20e-6, 9e-6);
+    coupling::MembraneParams r = p;
+    r.pressure = 10e3 + 1.5 * 7e3;
+    coupling::Membrane gained(r);
+    gained.attach(k.s, 0, 1);
+    const auto eg = membrane_forces(k.s, gained);
+    for (std::size_t i = 0; i < fg.size(); ++i)
+        EXPECT_LT((fg[i] - eg[i]).norm(), 1e-12 * std::max(1e-30, eg[i].norm())) << i;
     coupling::Membrane back(p);
     back.load_state(wet.save_state());
     EXPECT_EQ(back.fluid_tension(), 7e3);
+    EXPECT_EQ(back.fluid_gain(), 1.5);
     back.load_state(dry.save_state());
     EXPECT_EQ(back.fluid_tension(), 0.0);
+    EXPECT_EQ(back.fluid_gain(), 1.0);
 }
 
 } // namespace
