@@ -5,7 +5,8 @@
 # so, at that checkpoint's step) bit-identical; the membrane's measured lateral stress near σ3 and
 # equal to the contacts' Love–Weber radial stress at the end of consolidation; the "paper" preset
 # (α = 0.7 on the particle velocity) named in summary.json and refused with a conflicting key; the
-# box test (lateral_boundary = "box", side walls at σ3); bad
+# box test (lateral_boundary = "box", side walls at σ3); the pore-pressure model under the
+# membrane at s = 10 kPa (net radial stress σ3, contacts σ3 + s); bad
 # input (no
 # specimen checkpoint, sigma_3 <= 0, a strain target beyond the specimen) is refused with a clear
 # error and no run folder.
@@ -119,6 +120,30 @@ sr = [float(r["radial_stress_Pa"]) for r in rows]
 assert all(abs(x - 1e4) < 0.1e4 for x in sr), ("side walls off sigma_3", sr)
 q = [float(r["deviator_stress_Pa"]) for r in rows]
 assert q[0] < 0.3 * max(q), ("q does not rise", q)
+PY
+
+# The pore-pressure model under the membrane (docs/coupling.md, "Boundaries"): the run is no
+# longer refused; at s = 10 kPa (below the air entry) the membrane passes the water's pull on to
+# the skeleton and reports its net lateral stress, so along the whole test the radial stress is
+# sigma_3 (not sigma_3 + s: the old fault) and the contacts carry sigma_3 + s (chi = 1; before,
+# the summary's chi was -0.01). This specimen is not at rest (unbalanced-force ratio 0.1 at the
+# 6,000-step cap, a row's partition off by up to ~25 % at I = 1e-2), so chi is checked within 0.1
+# at consolidation and as the mean over the rows; the regression test checks 2 % at rest.
+expect_ok "triaxial pore pressure, membrane" triaxial tx.toml --specimen spec --suction 1e4 --set coupling.model=pore_pressure --out tw --threads 1 --quiet
+/usr/bin/python3 - tw <<'PY' || fail "pore pressure under the membrane"
+import csv, json, sys
+j = json.load(open(sys.argv[1] + "/summary.json"))
+c, m = j["consolidation"], j["membrane"]
+assert abs(c["radial_stress_Pa"] / 1e4 - 1) < 0.02, ("net radial stress", c["radial_stress_Pa"])
+assert abs(c["chi"] - 1) < 0.1, ("chi at consolidation", c["chi"])
+assert m["fluid_tension_Pa"] > 0.95e4, ("the membrane's pull", m["fluid_tension_Pa"])
+rows = list(csv.DictReader(open(sys.argv[1] + "/triaxial.csv")))
+chi = []
+for r in rows:
+    sr, cr = float(r["radial_stress_Pa"]), float(r["contact_radial_stress_Pa"])
+    assert abs(sr - 1e4) < 0.04e4, ("net radial stress off sigma_3", r["axial_strain"], sr)
+    chi.append((cr - sr) / 1e4)
+assert abs(sum(chi) / len(chi) - 1) < 0.1, ("mean chi in the shear", chi)
 PY
 
 # Kill a run once it has written a checkpoint along the shear, then rerun the same command: it

@@ -30,6 +30,7 @@
 #include <cstring>
 #include <filesystem>
 #include <omp.h>
+#include <unistd.h>
 
 namespace dempnm::lab {
 namespace {
@@ -170,9 +171,14 @@ TEST(PorePressure, MembraneTriaxialAtSaturationCarriesNetStressPlusSuction) {
     // under the membrane at the preparation stress, unloaded to σ3 = 10 kPa, wetted at
     // s = 10 kPa (below the air entry) with the pore-pressure model and sheared by 1e-4 only.
     const double s = 10e3, sigma3 = 10e3;
-    const auto dir = std::filesystem::temp_directory_path() / "dempnm_membrane_pore_pressure";
+    const auto dir = std::filesystem::temp_directory_path() /
+                     ("dempnm_membrane_pore_pressure_" + std::to_string(::getpid()));
     std::filesystem::remove_all(dir);
     std::filesystem::create_directories(dir / "specimen");
+    // One thread: on a loaded machine two threads meeting at every step's barrier are slower
+    // than one (the results are bit-identical either way).
+    const int saved = omp_get_max_threads();
+    omp_set_num_threads(1);
     io::save_checkpoint(dir / "specimen" / "specimen.checkpoint",
                         test::small_specimen(500, 11.7e-6, 34.5e-6));
     TriaxialParams p;
@@ -193,6 +199,7 @@ TEST(PorePressure, MembraneTriaxialAtSaturationCarriesNetStressPlusSuction) {
     co.lateral_pull_on_cylinder = false; // the membrane takes it
     CapillaryWater water(co, [](const dem::System& sys) { return mould_outline(sys, true); });
     (void)run_triaxial(p, run, &water);
+    omp_set_num_threads(saved);
     const io::JsonValue j = io::read_json_file(run.out_dir / "summary.json");
     std::filesystem::remove_all(dir);
 
