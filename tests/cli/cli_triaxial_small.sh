@@ -145,6 +145,8 @@ for r in rows:
     chi.append((cr - sr) / 1e4)
 assert abs(sum(chi) / len(chi) - 1) < 0.1, ("mean chi in the shear", chi)
 PY
+expect_ok "triaxial pore pressure, membrane, 2 threads" triaxial tx.toml --specimen spec --suction 1e4 --set coupling.model=pore_pressure --out tw2 --threads 2 --quiet
+cmp -s tw/triaxial.csv tw2/triaxial.csv || fail "pore pressure under the membrane: 1 and 2 threads differ"
 
 # Kill a run once it has written a checkpoint along the shear, then rerun the same command: it
 # must say that it resumed, at that checkpoint's step, and end bit-identical to the uninterrupted
