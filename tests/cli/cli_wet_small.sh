@@ -111,6 +111,8 @@ PY
 # partition holds within 1 % and the summary names the model.
 expect_error "unknown model" "coupling.model" -- wet --specimen spec --suction 1e4 --set coupling.model=other --out bad3
 [[ -e bad3 || -e bad3.partial ]] && fail "unknown model: a run folder was created"
+# The gap reach belongs to the interfacial-area force: set with pore_pressure it is refused.
+expect_error "pore pressure with a gap" "coupling.gap_fraction" "pore_pressure" -- wet --specimen spec --suction 1e4 --set coupling.model=pore_pressure --set coupling.gap_fraction=0.1 --check
 expect_ok "wet 10 kPa pore pressure" wet --specimen spec --suction 1e4 --set coupling.model=pore_pressure --out p10 --threads 1 --quiet
 /usr/bin/python3 - p10 <<'PY' || fail "pore-pressure summary checks"
 import json, sys
