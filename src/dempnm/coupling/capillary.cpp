@@ -230,6 +230,8 @@ void CapillaryCoupling::update(dem::System& s, const pnm::Specimen& outline, dou
         std::fill(s.particles.beta.begin(), s.particles.beta.end(), 1.0);
         s.capillary_pairs = dem::PairValueTable{};
         s.refresh_capillary();
+        if (bridges_)
+            bridges_->clear();
         fig_.degree_of_saturation = 1.0;
         fig_.mean_beta = 1.0;
         if (pressure_model) { // saturated at u_w = 0: no fluid force either
@@ -283,6 +285,12 @@ void CapillaryCoupling::update(dem::System& s, const pnm::Specimen& outline, dou
                                 ? edge_beta(*net_, throat_invaded_, opt_.radius, map_->ids())
                                 : dem::PairValueTable{};
         s.refresh_capillary();
+    }
+    if (bridges_) { // the drained edges of the new network (the bridges themselves carry over)
+        bridges_->attach(s, bridge_fluid());
+        bridges_->set_edges(opt_.rule == dem::BetaRule::edge && !pressure_model
+                                ? s.capillary_pairs
+                                : edge_beta(*net_, throat_invaded_, opt_.radius, map_->ids()));
     }
 
     fig_.degree_of_saturation = pnm::degree_of_saturation(pore_state_, net_->pore_volume, counted);
@@ -350,7 +358,18 @@ void CapillaryCoupling::refresh_fluid(dem::System& s, const pnm::Specimen& outli
     ++fig_.fluid_refreshes;
 }
 
-void CapillaryCoupling::restore_network(const dem::System& s) {
+BridgeFluid CapillaryCoupling::bridge_fluid() const {
+    BridgeFluid f;
+    f.suction = opt_.suction;
+    f.surface_tension = opt_.network.surface_tension;
+    f.contact_angle = opt_.network.contact_angle;
+    return f;
+}
+
+void CapillaryCoupling::restore_network(dem::System& s) {
+    // The bridges' state came with load_state; they act on the restored System.
+    if (bridges_ && bridges_->active())
+        bridges_->attach(s, bridge_fluid());
     if (opt_.model != WaterModel::pore_pressure || !built_ || !(opt_.suction > 0.0) ||
         build_ids_.empty())
         return;
@@ -475,6 +494,14 @@ class Unbytes {
         at_ += v.size() * sizeof(T);
         return v;
     }
+    std::string get_string() {
+        const auto n = get<std::uint64_t>();
+        if (n > s_.size() - at_)
+            fail();
+        std::string v = s_.substr(at_, static_cast<std::size_t>(n));
+        at_ += static_cast<std::size_t>(n);
+        return v;
+    }
     bool done() const { return at_ == s_.size(); }
     [[noreturn]] static void fail() {
         throw InputError("coupling: the saved coupling state is truncated or malformed");
@@ -490,7 +517,8 @@ class Unbytes {
 };
 
 constexpr std::uint32_t state_magic_v1 = 0x43504c31; // "CPL1"
-constexpr std::uint32_t state_magic = 0x43504c32;    // "CPL2": + options and outline
+constexpr std::uint32_t state_magic_v2 = 0x43504c32; // "CPL2": + options and outline
+constexpr std::uint32_t state_magic = 0x43504c33;    // "CPL3": + the pendular bridges
 
 } // namespace
 
@@ -540,14 +568,25 @@ std::string CapillaryCoupling::save_state() const {
     b.put(fig_.face_wet_fraction);
     b.put<std::uint64_t>(fig_.water_air_facets);
     b.put<std::uint64_t>(fig_.fluid_refreshes);
+    // CPL3: the pendular bridges (their per-pair history and the drained edges).
+    b.put<std::uint8_t>(opt_.pendular_bridges ? 1 : 0);
+    const std::string bridges = bridges_ ? bridges_->save_state() : std::string();
+    b.put<std::uint64_t>(bridges.size());
+    b.out += bridges;
     return b.out;
 }
 
 void CapillaryCoupling::load_state(const std::string& bytes) {
     Unbytes u(bytes);
     const auto magic = u.get<std::uint32_t>();
-    if (magic != state_magic && magic != state_magic_v1)
+    if (magic != state_magic && magic != state_magic_v2 && magic != state_magic_v1)
         Unbytes::fail();
+    if (magic != state_magic && opt_.pendular_bridges)
+        throw InputError("coupling: the checkpoint's coupling state (" +
+                         std::string(magic == state_magic_v1 ? "CPL1" : "CPL2") +
+                         ") predates the pendular bridges, this run has "
+                         "coupling.pendular_bridges on; resume with "
+                         "coupling.pendular_bridges = off");
     const double suction = u.get<double>();
     if (suction != opt_.suction)
         throw InputError("coupling: the saved state is at suction " + std::to_string(suction) +
@@ -567,15 +606,15 @@ void CapillaryCoupling::load_state(const std::string& bytes) {
     fig_.network_builds = u.get<std::uint64_t>();
     fig_.network_seconds = u.get<double>();
     fig_.last_build_seconds = u.get<double>();
-    if (magic == state_magic) {
-        // A resumed run must continue the same physics: refuse different coupling options.
-        const auto same = [](bool ok, const std::string& key, const std::string& saved,
-                             const std::string& now) {
-            if (!ok)
-                throw InputError("coupling: the checkpoint was made with " + key + " = " + saved +
-                                 ", this run has " + now +
-                                 "; resume with the checkpoint's coupling parameters");
-        };
+    // A resumed run must continue the same physics: refuse different coupling options.
+    const auto same = [](bool ok, const std::string& key, const std::string& saved,
+                         const std::string& now) {
+        if (!ok)
+            throw InputError("coupling: the checkpoint was made with " + key + " = " + saved +
+                             ", this run has " + now +
+                             "; resume with the checkpoint's coupling parameters");
+    };
+    if (magic != state_magic_v1) {
         const auto model = static_cast<WaterModel>(u.get<std::uint8_t>());
         same(model == opt_.model, "coupling.model", to_string(model), to_string(opt_.model));
         const auto trapped = static_cast<TrappedPressure>(u.get<std::uint8_t>());
@@ -617,6 +656,14 @@ void CapillaryCoupling::load_state(const std::string& bytes) {
         fig_.face_wet_fraction = u.get<decltype(fig_.face_wet_fraction)>();
         fig_.water_air_facets = u.get<std::uint64_t>();
         fig_.fluid_refreshes = u.get<std::uint64_t>();
+    }
+    if (magic == state_magic) {
+        const bool pendular = u.get<std::uint8_t>() != 0;
+        same(pendular == opt_.pendular_bridges, "coupling.pendular_bridges",
+             pendular ? "on" : "off", opt_.pendular_bridges ? "on" : "off");
+        const std::string bridges = u.get_string();
+        if (bridges_)
+            bridges_->load_state(bridges);
     }
     if (!u.done() || build_positions_.size() != build_ids_.size())
         Unbytes::fail();

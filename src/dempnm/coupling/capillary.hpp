@@ -11,6 +11,7 @@
 // * the drainage at s (primary drainage from saturation, air from the top platen, water out
 //   through the bottom platen, with trapping),
 // * the update policy: re-extract and re-drain when the packing has deformed enough (D7).
+#include "dempnm/coupling/pendular.hpp"
 #include "dempnm/coupling/pore_pressure.hpp"
 #include "dempnm/dem/system.hpp"
 #include "dempnm/pnm/invasion.hpp"
@@ -92,6 +93,9 @@ struct CouplingOptions {
     /// pore_pressure: the water's pull on the lateral surface goes to the mould (cylinders[0]);
     /// false when another boundary (a membrane) takes it.
     bool lateral_pull_on_cylinder = true;
+    /// Pendular bridges (pendular.hpp) on pairs whose network edge has drained; the case key
+    /// coupling.pendular_bridges = auto turns them on for pore_pressure only.
+    bool pendular_bridges = false;
 };
 
 /// The affine displacement field u(x) = t + G (x − c) that fits displacements u_k of points x_k
@@ -127,7 +131,9 @@ struct WaterFigures {
 /// The water of a specimen at constant suction and the capillary forces it sets in a System.
 class CapillaryCoupling {
   public:
-    explicit CapillaryCoupling(CouplingOptions options) : opt_(std::move(options)) {}
+    explicit CapillaryCoupling(CouplingOptions options)
+        : opt_(std::move(options)),
+          bridges_(opt_.pendular_bridges ? std::make_shared<PendularBridges>() : nullptr) {}
 
     /// Build the network of the current packing inside `outline`, drain it to the suction from
     /// saturation (with trapping) and set β, the rule and the suction into `s`
@@ -149,7 +155,7 @@ class CapillaryCoupling {
     /// After load_state(): rebuild the network and its drainage from the saved build positions
     /// (the same input gives the same network), so that the fluid forces are recomputed exactly
     /// as in an uninterrupted run. The forces themselves come back with the System's checkpoint.
-    void restore_network(const dem::System& s);
+    void restore_network(dem::System& s);
     /// Gauge pressure of each pore of the last network (pore_pressure) [Pa].
     std::span<const double> pore_pressure() const { return pore_pressure_; }
 
@@ -161,6 +167,8 @@ class CapillaryCoupling {
     std::span<const pnm::PoreState> pore_state() const { return pore_state_; }
     std::span<const std::uint8_t> throat_invaded() const { return throat_invaded_; }
     const ParticleVertexMap* vertex_map() const { return map_.get(); }
+    /// The pendular bridges (nullptr unless options().pendular_bridges).
+    const PendularBridges* bridges() const { return bridges_.get(); }
     /// Positions of the network's vertices at the last build (vertex order).
     std::span<const Vec3> build_positions() const { return build_positions_; }
 
@@ -184,6 +192,9 @@ class CapillaryCoupling {
     double r_min_ = 0.0;
     pnm::Specimen build_outline_;       ///< the outline of the last build
     std::vector<double> pore_pressure_; ///< pore_pressure: per pore of net_ [Pa]
+    /// A hook registered with the System: its address must not change when the coupling moves.
+    std::shared_ptr<PendularBridges> bridges_;
+    BridgeFluid bridge_fluid() const;
     /// The drainage of net_ to the suction: pore states, throats, pressures; returns the pores
     /// S_r is counted over.
     std::vector<std::uint8_t> drain();

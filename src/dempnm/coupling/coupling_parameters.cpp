@@ -33,6 +33,10 @@ std::vector<ParamSpec> coupling_schema() {
         number_param("coupling.update_strain", "-", 0.005, 1e-6, 1.0,
                      "re-extract the network when the axial strain since the last build exceeds "
                      "this (D7)"),
+        text_param("coupling.pendular_bridges", "auto", {"auto", "on", "off"},
+                   "liquid bridges at suction s on pairs whose network edge has drained "
+                   "(toroidal law, docs/coupling.md); auto: on for pore_pressure, off for "
+                   "interfacial_area"),
         number_param("coupling.update_displacement", "-", 0.25, 1e-4, 100.0,
                      "... or when a particle has moved more than this x r_min (D7)"),
     };
@@ -54,6 +58,9 @@ CouplingOptions coupling_options(const ParamSet& p) {
     o.model = parse_water_model(p.text("coupling.model"), "coupling.model");
     o.trapped_pressure =
         parse_trapped_pressure(p.text("coupling.trapped_pressure"), "coupling.trapped_pressure");
+    const std::string pendular = p.text("coupling.pendular_bridges");
+    o.pendular_bridges =
+        pendular == "on" || (pendular == "auto" && o.model == WaterModel::pore_pressure);
     if (o.model == WaterModel::pore_pressure && o.gap_fraction > 0.0)
         throw InputError("coupling.gap_fraction = " + std::to_string(o.gap_fraction) +
                          " with coupling.model = 'pore_pressure': the gap reach belongs to the "

@@ -9,6 +9,7 @@
 #include "dempnm/dem/particles.hpp"
 #include "dempnm/dem/walls.hpp"
 
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -89,6 +90,9 @@ class System {
     PhaseSeconds phase_seconds;
 
     void add_hook(ForceHook* hook) { hooks_.push_back(hook); }
+    bool has_hook(const ForceHook* hook) const {
+        return std::find(hooks_.begin(), hooks_.end(), hook) != hooks_.end();
+    }
     void clear_hooks() { hooks_.clear(); }
 
     /// Skin actually used [m]: the Verlet skin plus the capillary reach gap_fraction · r_max.

@@ -15,7 +15,10 @@ Mat3 CapillaryWater::capillary_stress(const dem::System& s, double volume) const
 Mat3 CapillaryWater::water_stress(const dem::System& s, double volume) const {
     // Tension positive, as dem::capillary_stress; the pore-pressure model's is the fluid stress.
     if (water_.options().model == coupling::WaterModel::pore_pressure) {
+        // (+ the pendular bridges' pull, in the pairs' capillary channel; 0 without bridges)
         Mat3 f = -dem::fluid_stress(s, volume, boundary_origin(s));
+        if (water_.bridges() != nullptr)
+            f += dem::capillary_stress(s, volume);
         // A membrane holds the water's lateral pull (dem::fluid_stress has the walls' only):
         // ∫ n ⊗ x dA over it ≈ its volume in the two radial directions.
         const double t = lateral_fluid_tension();

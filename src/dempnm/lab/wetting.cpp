@@ -121,7 +121,9 @@ WaterMeasures measure_water(const System& s, const coupling::CapillaryCoupling& 
     const bool pressure_model = water.options().model == coupling::WaterModel::pore_pressure;
     m.chi_check =
         m.suction > 0.0
-            ? -(pressure_model ? m.radial_fluid_stress : m.radial_capillary_stress) / m.suction
+            ? -(pressure_model ? m.radial_fluid_stress + m.radial_capillary_stress // + bridges
+                               : m.radial_capillary_stress) /
+                  m.suction
             : nan;
     // Partition: boundary = contact + water (the capillary stress is tension positive here with
     // the sign flipped above, so it adds like the fluid's).

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstring>
+
 using namespace dempnm;
 
 namespace {
@@ -79,4 +81,48 @@ TEST(CouplingState, AffineFitLeavesOnlyTheNonAffineDisplacement) {
     const coupling::AffineFit h = coupling::affine_fit(x, u);
     EXPECT_LT((h.residual(x[62], u[62]) - kick).norm(), 0.02 * kick.norm());
     EXPECT_LT(h.residual(x[0], u[0]).norm(), 0.02 * kick.norm());
+}
+
+TEST(CouplingState, PendularBridgesMustMatchAndOldStatesPredateThem) {
+    coupling::CouplingOptions off;
+    off.suction = 0.0;
+    coupling::CapillaryCoupling a(off);
+    dem::System s = four_spheres();
+    pnm::Specimen box;
+    a.update(s, box, 0.0);
+    const std::string bytes = a.save_state();
+    coupling::CouplingOptions on = off;
+    on.pendular_bridges = true;
+    coupling::CapillaryCoupling b(on);
+    try {
+        b.load_state(bytes);
+        ADD_FAILURE() << "a state without bridges loaded into a run with bridges";
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("coupling.pendular_bridges"), std::string::npos)
+            << e.what();
+    }
+    coupling::CapillaryCoupling with(on);
+    with.update(s, box, 0.0);
+    const std::string bridged = with.save_state();
+    coupling::CapillaryCoupling again(on);
+    again.load_state(bridged);
+    EXPECT_EQ(again.save_state(), bridged);
+    coupling::CapillaryCoupling without(off);
+    EXPECT_THROW(without.load_state(bridged), InputError);
+
+    // A CPL2 state (before the bridges: the same bytes without the last section) still loads
+    // where the bridges are off, and is refused, naming the key, where they are on.
+    std::string old = bytes.substr(0, bytes.size() - 1 - 8);
+    const std::uint32_t cpl2 = 0x43504c32;
+    std::memcpy(old.data(), &cpl2, sizeof cpl2);
+    coupling::CapillaryCoupling c(off);
+    EXPECT_NO_THROW(c.load_state(old));
+    coupling::CapillaryCoupling d(on);
+    try {
+        d.load_state(old);
+        ADD_FAILURE() << "a CPL2 state loaded into a run with bridges";
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("predates the pendular bridges"), std::string::npos)
+            << e.what();
+    }
 }
