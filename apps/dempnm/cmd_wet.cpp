@@ -166,6 +166,7 @@ void run_wet(const WetOptions& o) {
         .add("throat_radius", coupling::to_string(co.radius))
         .add("gap_fraction", co.gap_fraction)
         .add("trapping", co.trapping)
+        .add("pendular_bridges", co.pendular_bridges)
         .add("entry_pressure",
              co.network.entry_pressure == pnm::EntryPressureMethod::msp ? "msp" : "inscribed");
     io::JsonObject j = state_json(m);
@@ -173,6 +174,7 @@ void run_wet(const WetOptions& o) {
         .add("specimen", std::filesystem::absolute(spec).lexically_normal().string())
         .add("coupling", opts)
         .add("network", lab::network_json(water.figures()))
+        .add("pendular_bridges", lab::bridges_json(water))
         .add("wet_fraction_bottom_top_lateral",
              std::vector<double>{water.figures().face_wet_fraction[4],
                                  water.figures().face_wet_fraction[5],

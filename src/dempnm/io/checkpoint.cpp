@@ -507,10 +507,11 @@ void check_state(const Reader& r, const dem::System& s) {
     same(p.beta.size(), "particles.beta", n, "particle count");
     if (!p.fluid_force.empty())
         same(p.fluid_force.size(), "particles.fluid_force", n, "particle count");
-    if (!q.capillary_base.empty() || !q.capillary.empty()) {
+    // (capillary alone: the channel of a hook's bridges, without the engine's attraction)
+    if (!q.capillary_base.empty())
         same(q.capillary_base.size(), "pairs.capillary_base", np, "pair count");
+    if (!q.capillary_base.empty() || !q.capillary.empty())
         same(q.capillary.size(), "pairs.capillary", np, "pair count");
-    }
     same(s.capillary_pairs.value.size(), "capillary_pairs.value", s.capillary_pairs.key.size(),
          "capillary_pairs.key count");
     check_index_array(r, q.i, n, "pairs.i", "particle count");

@@ -42,9 +42,27 @@ io::JsonObject network_json(const coupling::WaterFigures& f) {
     return net;
 }
 
+io::JsonObject bridges_json(const coupling::CapillaryCoupling& water) {
+    io::JsonObject j;
+    const coupling::PendularBridges* b = water.bridges();
+    j.add("enabled", b != nullptr);
+    if (b == nullptr)
+        return j;
+    const auto& f = b->figures();
+    j.add("bridges", f.bridges)
+        .add("formed", f.formed)
+        .add("ruptured", f.ruptured)
+        .add("rewetted", f.rewetted)
+        .add("left_verlet_list", f.left_list)
+        .add("largest_rupture_gap_m", f.largest_rupture_gap);
+    return j;
+}
+
 void CapillaryWater::report(io::JsonObject& into) const {
     const auto& f = water_.figures();
-    into.add("mean_beta", f.mean_beta).add("network", network_json(f));
+    into.add("mean_beta", f.mean_beta)
+        .add("network", network_json(f))
+        .add("pendular_bridges", bridges_json(water_));
 }
 
 } // namespace dempnm::lab

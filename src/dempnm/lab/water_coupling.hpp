@@ -11,6 +11,9 @@ namespace dempnm::lab {
 /// The network figures of a coupling (builds, their cost, pores, air and trapped water) as JSON,
 /// for every summary that reports them.
 io::JsonObject network_json(const coupling::WaterFigures& f);
+/// The pendular bridges' figures (acting now, formed, ruptured, …) as JSON; "enabled": false
+/// when the coupling has none.
+io::JsonObject bridges_json(const coupling::CapillaryCoupling& water);
 
 class CapillaryWater : public WaterCoupling {
   public:
