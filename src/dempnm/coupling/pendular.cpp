@@ -245,7 +245,8 @@ void PendularBridges::rebuild_cache(const dem::ParticleStore& ps, const dem::Pai
 }
 
 void PendularBridges::add_pair_forces(const dem::ParticleStore& ps, dem::PairList& pairs) {
-    if (!active_ || system_ == nullptr)
+    // (a copy of the System carries the hook along: its pairs are not ours)
+    if (!active_ || system_ == nullptr || &pairs != &system_->pairs)
         return;
     const std::size_t np = pairs.size();
     // Does the engine's kernel write the capillary channel this step (interfacial_area)? If not,

@@ -13,7 +13,8 @@ Mat3 CapillaryWater::capillary_stress(const dem::System& s, double volume) const
 }
 
 Mat3 CapillaryWater::water_stress(const dem::System& s, double volume) const {
-    // Tension positive, as dem::capillary_stress; the pore-pressure model's is the fluid stress.
+    // Tension positive, as dem::capillary_stress; the pore-pressure model's is the fluid stress
+    // (+ its pendular bridges').
     if (water_.options().model == coupling::WaterModel::pore_pressure) {
         // (+ the pendular bridges' pull, in the pairs' capillary channel; 0 without bridges)
         Mat3 f = -dem::fluid_stress(s, volume, boundary_origin(s));
