@@ -5,11 +5,13 @@
 //   model without them lacks, and χ from the contact stress rises;
 // * the stress partition boundary = contact + capillary + fluid still holds within 1 % (at an
 //   unbalanced-force ratio of 1e-2, see below);
-// * a checkpoint and restart of the coupled run with bridges is bit-identical, bridges included.
+// * a checkpoint and restart of the coupled run with bridges (through the triaxial driver's
+//   water interface) is bit-identical, bridges included, and so is a run on two threads.
 #include "dempnm/coupling/capillary.hpp"
 #include "dempnm/dem/measure.hpp"
 #include "dempnm/io/checkpoint.hpp"
 #include "dempnm/lab/specimen.hpp"
+#include "dempnm/lab/water_coupling.hpp"
 #include "dempnm/lab/wetting.hpp"
 
 #include "small_specimens.hpp"
@@ -95,32 +97,35 @@ TEST(Pendular, BridgesCarryCapillaryStressInDrainedSpecimenAndPartitionHolds) {
 }
 
 TEST(Pendular, RestartWithBridgesIsBitIdentical) {
-    const auto chunks = [&](dem::System& sys, coupling::CapillaryCoupling& water, int n) {
-        for (int k = 0; k < n; ++k) {
+    // Through the triaxial driver's water interface (CapillaryWater: attach, after_chunk,
+    // save_state / load_state with the network restore), interrupted after 3 of 6 chunks.
+    const auto outline = [](const dem::System& sys) { return mould_outline(sys); };
+    const auto advance = [](dem::System& sys, CapillaryWater& water, int chunks) {
+        for (int k = 0; k < chunks; ++k) {
             sys.run(200);
-            (void)water.maybe_update(sys, mould_outline(sys), 0.0);
+            water.after_chunk(sys, 0.0);
         }
     };
+    const auto bridges = [](const CapillaryWater& w) { return w.coupling().bridges(); };
     dem::System a = specimen300();
-    coupling::CapillaryCoupling wa(options(true));
-    wa.update(a, mould_outline(a), 0.0);
-    chunks(a, wa, 3);
-    ASSERT_GT(wa.bridges()->figures().bridges, 0u);
+    CapillaryWater wa(options(true), outline);
+    wa.attach(a);
+    advance(a, wa, 3);
+    ASSERT_GT(bridges(wa)->figures().bridges, 0u);
     const auto file = std::filesystem::temp_directory_path() / "dempnm_pendular_restart.ckpt";
     io::save_checkpoint(file, a, wa.save_state());
-    chunks(a, wa, 3);
+    advance(a, wa, 3);
 
     dem::System b;
-    std::string extra;
-    io::load_checkpoint(file, b, &extra);
+    std::string saved_water;
+    io::load_checkpoint(file, b, &saved_water);
     std::filesystem::remove(file);
-    coupling::CapillaryCoupling wb(options(true));
-    wb.load_state(extra);
-    wb.restore_network(b);
-    chunks(b, wb, 3);
-    EXPECT_TRUE(same_bits(a.particles.position, b.particles.position));
+    CapillaryWater wb(options(true), outline);
+    wb.load_state(saved_water, b);
+    advance(b, wb, 3);
     EXPECT_TRUE(same_bits(a.pairs.capillary, b.pairs.capillary));
-    EXPECT_EQ(wa.bridges()->bridge_keys(), wb.bridges()->bridge_keys());
+    EXPECT_TRUE(same_bits(a.particles.position, b.particles.position));
+    EXPECT_EQ(bridges(wa)->bridge_keys(), bridges(wb)->bridge_keys());
     EXPECT_EQ(wa.save_state(), wb.save_state());
 
     // The same run on two threads: the same bits (the hook is serial, in pair order).
@@ -128,12 +133,12 @@ TEST(Pendular, RestartWithBridgesIsBitIdentical) {
     omp_set_num_threads(2);
     dem::System c = specimen300();
     c.neighbours.parallel_min_items = 0; // parallel regions even at this size
-    coupling::CapillaryCoupling wc(options(true));
-    wc.update(c, mould_outline(c), 0.0);
-    chunks(c, wc, 6);
+    CapillaryWater wc(options(true), outline);
+    wc.attach(c);
+    advance(c, wc, 6);
     omp_set_num_threads(saved);
     EXPECT_TRUE(same_bits(a.particles.position, c.particles.position));
-    EXPECT_EQ(wa.bridges()->bridge_keys(), wc.bridges()->bridge_keys());
+    EXPECT_EQ(bridges(wa)->bridge_keys(), bridges(wc)->bridge_keys());
 }
 
 } // namespace dempnm::lab
