@@ -13,9 +13,13 @@ Mat3 CapillaryWater::capillary_stress(const dem::System& s, double volume) const
 }
 
 Mat3 CapillaryWater::water_stress(const dem::System& s, double volume) const {
-    // Tension positive, as dem::capillary_stress; the pore-pressure model's is the fluid stress.
+    // Tension positive, as dem::capillary_stress; the pore-pressure model's is the fluid stress
+    // (+ its pendular bridges').
     if (water_.options().model == coupling::WaterModel::pore_pressure) {
+        // (+ the pendular bridges' pull, in the pairs' capillary channel; 0 without bridges)
         Mat3 f = -dem::fluid_stress(s, volume, boundary_origin(s));
+        if (water_.bridges() != nullptr)
+            f += dem::capillary_stress(s, volume);
         // A membrane holds the water's lateral pull (dem::fluid_stress has the walls' only):
         // ∫ n ⊗ x dA over it ≈ its volume in the two radial directions.
         const double t = lateral_fluid_tension();
@@ -39,9 +43,27 @@ io::JsonObject network_json(const coupling::WaterFigures& f) {
     return net;
 }
 
+io::JsonObject bridges_json(const coupling::CapillaryCoupling& water) {
+    io::JsonObject j;
+    const coupling::PendularBridges* b = water.bridges();
+    j.add("enabled", b != nullptr);
+    if (b == nullptr)
+        return j;
+    const auto& f = b->figures();
+    j.add("bridges", f.bridges)
+        .add("formed", f.formed)
+        .add("ruptured", f.ruptured)
+        .add("rewetted", f.rewetted)
+        .add("left_verlet_list", f.left_list)
+        .add("largest_rupture_gap_m", f.largest_rupture_gap);
+    return j;
+}
+
 void CapillaryWater::report(io::JsonObject& into) const {
     const auto& f = water_.figures();
-    into.add("mean_beta", f.mean_beta).add("network", network_json(f));
+    into.add("mean_beta", f.mean_beta)
+        .add("network", network_json(f))
+        .add("pendular_bridges", bridges_json(water_));
 }
 
 } // namespace dempnm::lab
