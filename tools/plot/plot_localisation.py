@@ -45,12 +45,12 @@ def main():
     a.set_title("Band contrast (labels: dip of the band plane)", fontsize=10)
     for key, style, label in [("shear_inside", "o-", "eps_q inside"),
                               ("shear_outside", "o--", "eps_q outside"),
-                              ("volumetric_inside", "s-", "eps_v inside"),
+                              ("volumetric_inside", "s-", "eps_v inside (compression +)"),
                               ("volumetric_outside", "s--", "eps_v outside")]:
         b.plot(mid, [100 * float(r[key]) for r in steps], style, label=label)
     b.axhline(0.0, color="k", lw=0.5)
     b.set_xlabel("axial strain eps_a (middle of the interval) [%]")
-    b.set_ylabel("mean local strain of the interval [%] (eps_v compression +)")
+    b.set_ylabel("mean local strain of the interval [%]")
     b.grid(True, alpha=0.3)
     b.legend(fontsize=8)
     b.set_title("Inside and outside the band window", fontsize=10)
