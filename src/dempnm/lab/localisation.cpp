@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
+#include <map>
 #include <numbers>
 #include <random>
 #include <unordered_map>
@@ -148,8 +149,26 @@ double median(std::vector<double> v) {
     return *mid;
 }
 
+double mean_diameter(const std::vector<double>& radius) {
+    double sum = 0;
+    for (double r : radius)
+        sum += 2.0 * r;
+    return sum / static_cast<double>(std::max<std::size_t>(1, radius.size()));
+}
+
 std::string number(double v) {
     return fmt::format("{:.10g}", v);
+}
+
+std::string csv_row(const LocalisationInterval& li) {
+    const BandSearch& bs = li.band;
+    return li.kind + "," + number(li.strain_from) + "," + number(li.strain_to) + "," +
+           number(li.specimen_shear) + "," + number(li.specimen_volumetric) + "," +
+           number(li.median_shear) + "," + number(li.shear_cov) + "," + number(bs.contrast) + "," +
+           number(bs.noise_mean) + "," + number(bs.noise_max) + "," + bs.pattern + "," +
+           number(bs.dip_deg) + "," + number(bs.azimuth_deg) + "," + number(bs.share) + "," +
+           number(bs.shear_inside) + "," + number(bs.shear_outside) + "," +
+           number(bs.volumetric_inside) + "," + number(bs.volumetric_outside) + "\n";
 }
 
 io::JsonObject interval_json(const LocalisationInterval& li) {
@@ -216,10 +235,7 @@ LocalStrainField local_strain(const ParticleFrame& a, const ParticleFrame& b,
         throw InputError(fmt::format("localisation: {} particles common to the snapshots at "
                                      "strain {} and {}, expected at least 5",
                                      n, a.axial_strain, b.axial_strain));
-    double dsum = 0;
-    for (double r : f.radius)
-        dsum += 2.0 * r;
-    f.mean_diameter = dsum / static_cast<double>(n);
+    f.mean_diameter = mean_diameter(f.radius);
     // The specimen's best fit.
     Vec3 xc = Vec3::Zero(), uc = Vec3::Zero();
     for (std::size_t i = 0; i < n; ++i) {
@@ -386,14 +402,21 @@ std::vector<LocalisationInterval> analyse_localisation(const std::filesystem::pa
         "kind,strain_from,strain_to,specimen_shear,specimen_volumetric,median_shear,shear_cov,"
         "contrast,noise_mean,noise_max,pattern,dip_deg,azimuth_deg,band_share,shear_inside,"
         "shear_outside,volumetric_inside,volumetric_outside\n";
+    // The whole shear and the critical window may be an interval already (few snapshots): each
+    // pair of snapshots is analysed once.
+    std::map<std::pair<std::size_t, std::size_t>, LocalisationInterval> done;
     for (const Pair& pr : pairs) {
         const ParticleFrame& a = frames[pr.a];
         const ParticleFrame& b = frames[pr.b];
-        double dsum = 0;
-        for (double r : a.radius)
-            dsum += 2.0 * r;
-        const double d = dsum / static_cast<double>(std::max<std::size_t>(1, a.radius.size()));
-        const LocalStrainField f = local_strain(a, b, p.neighbour_diameters * d);
+        if (const auto it = done.find({pr.a, pr.b}); it != done.end()) {
+            LocalisationInterval li = it->second;
+            li.kind = pr.kind;
+            csv += csv_row(li);
+            out.push_back(std::move(li));
+            continue;
+        }
+        const LocalStrainField f =
+            local_strain(a, b, p.neighbour_diameters * mean_diameter(a.radius));
         LocalisationInterval li;
         li.kind = pr.kind;
         li.strain_from = a.axial_strain;
@@ -415,14 +438,7 @@ std::vector<LocalisationInterval> analyse_localisation(const std::filesystem::pa
             li.shear_cov = m > 0 ? std::sqrt(var) / m : 0.0;
         }
         li.band = find_band(f, p.band);
-        const BandSearch& bs = li.band;
-        csv += li.kind + "," + number(li.strain_from) + "," + number(li.strain_to) + "," +
-               number(li.specimen_shear) + "," + number(li.specimen_volumetric) + "," +
-               number(li.median_shear) + "," + number(li.shear_cov) + "," + number(bs.contrast) +
-               "," + number(bs.noise_mean) + "," + number(bs.noise_max) + "," + bs.pattern + "," +
-               number(bs.dip_deg) + "," + number(bs.azimuth_deg) + "," + number(bs.share) + "," +
-               number(bs.shear_inside) + "," + number(bs.shear_outside) + "," +
-               number(bs.volumetric_inside) + "," + number(bs.volumetric_outside) + "\n";
+        csv += csv_row(li);
         if (pr.kind == "interval") {
             io::VtkMesh mesh = io::point_cloud(f.x);
             std::vector<double> id(f.id.size());
@@ -438,6 +454,7 @@ std::vector<LocalisationInterval> analyse_localisation(const std::filesystem::pa
             io::write_vtu(run_dir / name, mesh);
             series.add(b.axial_strain, name);
         }
+        done.emplace(std::make_pair(pr.a, pr.b), li);
         out.push_back(std::move(li));
     }
     io::write_text_file(run_dir / "localisation.csv", csv);
