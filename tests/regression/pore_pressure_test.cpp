@@ -235,7 +235,13 @@ TEST(PorePressure, MembraneTriaxialAtSaturationCarriesNetStressPlusSuction) {
     EXPECT_NEAR(chi, t_lat / s, 0.01);
     EXPECT_NEAR(chi, 1.0, 0.02);
     EXPECT_NEAR(chi_axial, -at("consolidation.capillary_axial_stress_Pa") / s, 0.02);
-    EXPECT_NEAR(chi_axial, 1.0, 0.04);
+    // The water's axial resultant on particles and platens is balanced (a membrane cannot take
+    // it): what is spread over the particles is the platens' mean pull on the rim beyond the
+    // cells' footprint where the top's drained pores make the two platens differ, a few % of
+    // s × the platen area at most, and χ_axial carries that much doubt: within 0.05.
+    const double platen = at("consolidation.volume_m3") / at("consolidation.height_m");
+    EXPECT_LT(std::abs(at("water.axial_fluid_residual_N")), 0.03 * s * platen);
+    EXPECT_NEAR(chi_axial, 1.0, 0.05);
     // Boundary = contact + fluid (pressure, menisci, pull) on both directions.
     EXPECT_LT(at("consolidation.stress_partition_error"), 0.02);
     EXPECT_EQ(at("escaped_particles"), 0.0);

@@ -352,10 +352,38 @@ void CapillaryCoupling::refresh_fluid(dem::System& s, const pnm::Specimen& outli
     if (opt_.lateral_pull_on_cylinder && !s.cylinders.empty() &&
         outline.shape == pnm::SpecimenShape::cylinder)
         s.cylinders[0].fluid_tension = f.face_tension[lateral_face];
+    else if (outline.shape == pnm::SpecimenShape::cylinder)
+        balance_axial_resultant(s, outline.axis);
     fig_.face_tension = f.face_tension;
     fig_.face_wet_fraction = f.face_wet_fraction;
     fig_.water_air_facets = f.water_air_facets;
     ++fig_.fluid_refreshes;
+}
+
+void CapillaryCoupling::balance_axial_resultant(dem::System& s, int axis) {
+    // The water's force on everything it touches has no resultant. The platens take its mean
+    // tension over their whole area, but the cells next to them reach only the footprint of the
+    // hull through the sphere centres: where the platens' wetting differs (drainage from the top:
+    // the bottom wetted, the top dry), the particles' vertical fluid forces and the platens' pull
+    // differ by about (T_bottom − T_top) × the annulus between footprint and rim. A membrane, a
+    // pressure on the mantle, cannot take it, and the specimen would drift along its axis
+    // (measured on 500 spheres at s = 40 kPa: net stress 7.5 kPa at the top platen for 10, the
+    // unbalanced-force ratio 0.03). The residual is spread over the particles that the water
+    // pulls along the axis, in proportion to that pull (docs/coupling.md).
+    auto& force = s.particles.fluid_force;
+    double residual = 0.0, weight = 0.0;
+    for (const Vec3& f : force) {
+        residual += f[axis];
+        weight += std::abs(f[axis]);
+    }
+    for (const auto& w : s.planes)
+        residual += w.fluid_tension * w.area * w.normal[axis];
+    fig_.axial_fluid_residual = residual;
+    if (!(weight > 0.0) || residual == 0.0)
+        return;
+    const double k = residual / weight;
+    for (Vec3& f : force)
+        f[axis] -= k * std::abs(f[axis]);
 }
 
 BridgeFluid CapillaryCoupling::bridge_fluid() const {

@@ -126,6 +126,9 @@ struct WaterFigures {
     std::array<double, boundary_face_count> face_tension{}, face_wet_fraction{};
     std::size_t water_air_facets = 0;
     std::size_t fluid_refreshes = 0; ///< recomputations of the fluid forces
+    /// Under a membrane: the water's resultant along the axis on particles and platens before
+    /// balance_axial_resultant spread it over the particles [N] (0 after a perfect balance).
+    double axial_fluid_residual = 0.0;
 };
 
 /// The water of a specimen at constant suction and the capillary forces it sets in a System.
@@ -179,6 +182,9 @@ class CapillaryCoupling {
     void load_state(const std::string& bytes);
 
   private:
+    /// Spread the water's axial resultant on particles and platens over the particles (a
+    /// membrane cannot take it; see the .cpp).
+    void balance_axial_resultant(dem::System& s, int axis);
     CouplingOptions opt_;
     WaterFigures fig_;
     std::shared_ptr<pnm::PoreNetwork> net_;

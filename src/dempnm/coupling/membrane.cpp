@@ -371,22 +371,82 @@ void Membrane::compute_forces(const dem::ParticleStore& ps) {
     };
     force_pressure_ = p_.pressure + fluid_gain_ * fluid_tension_;
     const double p = force_pressure_ * scale_;
-    const double tri = -p / 6.0, quad = -p / 4.0; // ½ of the cross product, over 3 or 2 corners
+    const bool gradient = fluid_gradient_[0] != 0.0 || fluid_gradient_[1] != 0.0;
+    const double ax = s_->cylinders.at(0).cx, ay = s_->cylinders.at(0).cy;
+    // The water's pull varies over the mantle as T + g · (x − a) (balance_fluid_resultant): the
+    // facet's pressure at its centroid.
+    const auto facet_pressure = [&](const Vec3& centroid) {
+        return gradient ? p + scale_ * (fluid_gradient_[0] * (centroid.x() - ax) +
+                                        fluid_gradient_[1] * (centroid.y() - ay))
+                        : p;
+    };
     std::fill(vertex_force_.begin(), vertex_force_.end(), Vec3::Zero());
     for (const Resolved& r : resolved_) {
         const Vec3 a = at(r, 0), b = at(r, 1), c = at(r, 2);
         // Vector area: triangle ½ (b − a) × (c − a), quad (a, b, c, d) ½ (c − a) × (d − b).
         if (r.n == 3) {
-            const Vec3 share = tri * (b - a).cross(c - a);
+            const double tri = -facet_pressure((a + b + c) / 3.0) / 6.0; // ½ of the cross
+            const Vec3 share = tri * (b - a).cross(c - a);               // over 3 corners
             vertex_force_[r.vertex[0]] += share;
             vertex_force_[r.vertex[1]] += share;
             vertex_force_[r.vertex[2]] += share;
         } else {
-            const Vec3 share = quad * (c - a).cross(at(r, 3) - b);
+            const Vec3 d = at(r, 3);
+            const double quad = -facet_pressure(0.25 * (a + b + c + d)) / 4.0; // over 2 corners
+            const Vec3 share = quad * (c - a).cross(d - b);
             vertex_force_[r.vertex[0]] += share;
             vertex_force_[r.vertex[1]] += share;
         }
     }
+}
+
+void Membrane::balance_fluid_resultant() {
+    fluid_gradient_ = {0.0, 0.0};
+    const auto& ps = s_->particles;
+    if (ps.fluid_force.empty())
+        return;
+    // The water's resultant on the particles across the axis (in particle order: deterministic).
+    double fx = 0.0, fy = 0.0;
+    for (const Vec3& f : ps.fluid_force) {
+        fx += f.x();
+        fy += f.y();
+    }
+    if (fx == 0.0 && fy == 0.0)
+        return;
+    // The pull g · (x − a) on the facets has the resultant −M g, M = scale Σ_k A_k ⊗ (c_k − a)
+    // over the facets' vector areas A_k and centroids c_k (≈ V·I across the axis for a closed
+    // round membrane, by the divergence theorem): M g = F cancels the particles' resultant F.
+    remap(ps);
+    const double z_platen[2] = {s_->planes[bottom_].point.z(), s_->planes[top_].point.z()};
+    const auto at = [&](const Resolved& r, int c) {
+        Vec3 q = ps.position[r.particle[c]];
+        if (r.platen[c] >= 0)
+            q.z() = z_platen[r.platen[c]];
+        return q;
+    };
+    const double ax = s_->cylinders.at(0).cx, ay = s_->cylinders.at(0).cy;
+    double m[2][2] = {{0.0, 0.0}, {0.0, 0.0}};
+    for (const Resolved& r : resolved_) {
+        const Vec3 a = at(r, 0), b = at(r, 1), c = at(r, 2);
+        Vec3 area, centroid;
+        if (r.n == 3) {
+            area = 0.5 * (b - a).cross(c - a);
+            centroid = (a + b + c) / 3.0;
+        } else {
+            const Vec3 d = at(r, 3);
+            area = 0.5 * (c - a).cross(d - b);
+            centroid = 0.25 * (a + b + c + d);
+        }
+        const double dx = centroid.x() - ax, dy = centroid.y() - ay;
+        m[0][0] += scale_ * area.x() * dx;
+        m[0][1] += scale_ * area.x() * dy;
+        m[1][0] += scale_ * area.y() * dx;
+        m[1][1] += scale_ * area.y() * dy;
+    }
+    const double det = m[0][0] * m[1][1] - m[0][1] * m[1][0];
+    if (!(std::abs(det) > 0.0) || !std::isfinite(det))
+        return;
+    fluid_gradient_ = {(m[1][1] * fx - m[0][1] * fy) / det, (m[0][0] * fy - m[1][0] * fx) / det};
 }
 
 Mat3 Membrane::love_weber_moment() const {
@@ -565,10 +625,11 @@ std::vector<std::vector<Vec3>> Membrane::facet_polygons() const {
 
 std::string Membrane::save_state() const {
     std::string b;
-    // Version 2: no water; 4: the fluid tension and its gain follow (3, the tension alone, is
-    // still read).
-    const bool water = fluid_tension_ != 0.0 || fluid_gain_ != 1.0;
-    put(b, std::uint32_t{water ? 4u : 2u});
+    // Version 2: no water; 5: the fluid tension, its gain and its gradient follow (3, the
+    // tension alone, and 4, with the gain, are still read).
+    const bool water = fluid_tension_ != 0.0 || fluid_gain_ != 1.0 || fluid_gradient_[0] != 0.0 ||
+                       fluid_gradient_[1] != 0.0;
+    put(b, std::uint32_t{water ? 5u : 2u});
     put(b, p_.pressure);
     put(b, static_cast<std::uint64_t>(vertex_id_.size()));
     for (std::size_t k = 0; k < vertex_id_.size(); ++k) {
@@ -591,9 +652,11 @@ std::string Membrane::save_state() const {
     for (std::int64_t id : escaped_)
         put(b, id);
     put(b, scale_);
-    if (water) { // version 4
+    if (water) { // version 5
         put(b, fluid_tension_);
         put(b, fluid_gain_);
+        put(b, fluid_gradient_[0]);
+        put(b, fluid_gradient_[1]);
     }
     return b;
 }
@@ -601,9 +664,9 @@ std::string Membrane::save_state() const {
 void Membrane::load_state(const std::string& b) {
     std::size_t at = 0;
     const auto version = get<std::uint32_t>(b, at);
-    if (version < 2 || version > 4)
+    if (version < 2 || version > 5)
         throw InputError("membrane state: unknown version " + std::to_string(version) +
-                         " (expected 2, 3 or 4)");
+                         " (expected 2 to 5)");
     p_.pressure = get<double>(b, at);
     const auto nv = get<std::uint64_t>(b, at);
     vertex_id_.resize(nv);
@@ -640,6 +703,11 @@ void Membrane::load_state(const std::string& b) {
     scale_ = get<double>(b, at);
     fluid_tension_ = version >= 3 ? get<double>(b, at) : 0.0;
     fluid_gain_ = version >= 4 ? get<double>(b, at) : 1.0;
+    fluid_gradient_ = {0.0, 0.0};
+    if (version >= 5) {
+        fluid_gradient_[0] = get<double>(b, at);
+        fluid_gradient_[1] = get<double>(b, at);
+    }
     if (at != b.size())
         throw InputError("membrane state: " + std::to_string(b.size() - at) + " trailing bytes");
     build_edges();

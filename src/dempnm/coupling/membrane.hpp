@@ -114,6 +114,18 @@ class Membrane final : public dem::ForceHook {
     /// σ3 + 0.98 T on a 300-sphere specimen).
     double fluid_gain() const { return fluid_gain_; }
     void set_fluid_gain(double g) { fluid_gain_ = g; }
+    /// The water's pull is T over the wetted mantle only: where water touches it the pull is
+    /// there, so the particles' fluid forces (particles.fluid_force) have a resultant across the
+    /// axis when the mantle is wetted unevenly, and a uniform T cannot take it: nothing would
+    /// hold the specimen (the platens are frictionless) and it drifts sideways for ever (measured
+    /// on 500 spheres at s = 40 kPa, S_r 0.24: the whole specimen at 0.3–1 m/s, unbalanced-force
+    /// ratio 0.05–0.09). Between chunks this sets the first harmonic of the pull, g · (x − a)
+    /// (a on the axis), so that the membrane's forces cancel that resultant: the water's pull on
+    /// particles and membrane together has none, as for any body of water at rest. 0 without
+    /// fluid forces (docs/coupling.md).
+    void balance_fluid_resultant();
+    /// The gradient g of the pull across the axis [Pa/m] (x, y).
+    const std::array<double, 2>& fluid_gradient() const { return fluid_gradient_; }
     const MembraneParams& params() const { return p_; }
 
     /// Shape from the current positions.
@@ -220,6 +232,7 @@ class Membrane final : public dem::ForceHook {
     double force_pressure_ = 0.0;
     double fluid_tension_ = 0.0;
     double fluid_gain_ = 1.0;
+    std::array<double, 2> fluid_gradient_{0.0, 0.0};
     std::size_t open_edges_ = 0, max_open_edges_ = 0;
     std::int64_t rebuilds_ = 0;
     std::int64_t built_at_step_ = 0;

@@ -511,8 +511,10 @@ class Triaxial {
     bool membrane() const { return p_.lateral_boundary == "membrane"; }
     /// The membrane transmits the pore water's pull on it to the particles (pore pressure).
     void pass_fluid_tension() {
-        if (membrane() && water_)
+        if (membrane() && water_) {
             membrane_.set_fluid_tension(water_->lateral_fluid_tension());
+            membrane_.balance_fluid_resultant();
+        }
     }
 
     /// triaxial.stiffness_scale: every contact stiffness (particle E, wall kn) and the stored
@@ -1001,6 +1003,11 @@ class Triaxial {
                 .add("pressure_Pa", membrane_.pressure())
                 .add("fluid_tension_Pa", membrane_.fluid_tension())
                 .add("fluid_gain", membrane_.fluid_gain())
+                // The amplitude of the pull's first harmonic at the mean radius
+                // (Membrane::balance_fluid_resultant): |g| · 2 V / A.
+                .add("fluid_pull_harmonic_Pa",
+                     std::hypot(membrane_.fluid_gradient()[0], membrane_.fluid_gradient()[1]) *
+                         (g.area > 0.0 ? 2.0 * g.volume / g.area : 0.0))
                 .add("exerted_fraction", membrane_.exerted_fraction())
                 .add("rebuild_interval", p_.membrane.rebuild_interval)
                 .add("rebuild_displacement", p_.membrane.rebuild_displacement);

@@ -412,5 +412,45 @@ TEST(Membrane, WaterPullAddsToThePressureOnTheParticlesAndSurvivesItsState) {
     EXPECT_EQ(back.fluid_gain(), 1.0);
 }
 
+TEST(Membrane, UnevenWaterPullIsBalancedAcrossTheAxisAndSurvivesItsState) {
+    // The water pulls the particles with a resultant across the axis where the mantle is wetted
+    // on one side (pore pressure at partial saturation). balance_fluid_resultant gives the pull
+    // a first harmonic g · (x − a) whose forces cancel it exactly: the specimen has no net
+    // sideways force and cannot drift; the state keeps g.
+    Rings g = make_rings(24, 8, 20e-6, 9e-6);
+    coupling::MembraneParams p;
+    p.pressure = 10e3;
+    p.lateral_alpha = 3.0;
+    coupling::Membrane m(p);
+    m.attach(g.s, 0, 1);
+    const auto uniform = membrane_forces(g.s, m);
+    g.s.particles.fluid_force.assign(g.s.particles.size(), Vec3::Zero());
+    const Vec3 pull(3e-6, -1e-6, 2e-6); // on one particle: the z part is the platens' business
+    g.s.particles.fluid_force[5] = pull;
+    m.balance_fluid_resultant();
+    const auto balanced = membrane_forces(g.s, m);
+    Vec3 change = Vec3::Zero();
+    for (std::size_t k = 0; k < balanced.size(); ++k)
+        change += balanced[k] - uniform[k];
+    EXPECT_NEAR(change.x(), -pull.x(), 1e-9 * pull.norm());
+    EXPECT_NEAR(change.y(), -pull.y(), 1e-9 * pull.norm());
+    // A pressure varying linearly across a vertical mantle has no axial resultant.
+    EXPECT_NEAR(change.z(), 0.0, 1e-9 * pull.norm());
+    // g = F / (V A_d / A) (divergence theorem over the surface through the centres, V its
+    // volume, and the offset factor A_d / A of the forces): within 1 %.
+    const auto shape = m.geometry();
+    const double v = shape.centre_volume * shape.area / shape.centre_area;
+    EXPECT_NEAR(std::hypot(m.fluid_gradient()[0], m.fluid_gradient()[1]),
+                std::hypot(pull.x(), pull.y()) / v, 0.01 * std::hypot(pull.x(), pull.y()) / v);
+    coupling::Membrane back(p);
+    back.load_state(m.save_state());
+    EXPECT_EQ(back.fluid_gradient(), m.fluid_gradient());
+    // No fluid forces: no gradient.
+    g.s.particles.fluid_force.clear();
+    m.balance_fluid_resultant();
+    EXPECT_EQ(m.fluid_gradient()[0], 0.0);
+    EXPECT_EQ(m.fluid_gradient()[1], 0.0);
+}
+
 } // namespace
 } // namespace dempnm
