@@ -27,6 +27,10 @@ std::vector<ParamSpec> coupling_schema() {
             "throat entry pressure: MS-P gamma/r_MSP or inscribed circle 2 gamma/r_ins (D11)"),
         number_param("coupling.surface_tension", "N/m", 0.0728, 1e-4, 1.0,
                      "water-air surface tension (D10)"),
+        number_param("coupling.contact_angle_deg", "deg", 0.0, 0.0, 89.0,
+                     "water-solid contact angle theta: the pendular bridges' law and the "
+                     "inscribed-circle entry pressure 2 gamma cos(theta)/r (the MS-P entry "
+                     "pressure is for theta = 0 only)"),
         number_param("coupling.lateral_alpha", "-", 2.0, 0.1, 1000.0,
                      "network boundary at the lateral surface: largest orthogonal-sphere radius "
                      "kept, x the largest radius"),
@@ -52,6 +56,12 @@ CouplingOptions coupling_options(const ParamSet& p) {
                                    ? pnm::EntryPressureMethod::inscribed
                                    : pnm::EntryPressureMethod::msp;
     o.network.surface_tension = p.number("coupling.surface_tension");
+    o.network.contact_angle = p.number("coupling.contact_angle_deg") * pi / 180.0;
+    if (o.network.entry_pressure == pnm::EntryPressureMethod::msp && o.network.contact_angle != 0.0)
+        throw InputError("coupling.contact_angle_deg = " +
+                         std::to_string(p.number("coupling.contact_angle_deg")) +
+                         ": the MS-P entry pressure is implemented for theta = 0 only; set "
+                         "coupling.entry_pressure = \"inscribed\" for theta > 0");
     o.network.lateral_alpha = p.number("coupling.lateral_alpha");
     o.update_strain = p.number("coupling.update_strain");
     o.update_displacement = p.number("coupling.update_displacement");
