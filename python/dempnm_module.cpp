@@ -9,7 +9,7 @@
 #include "dempnm/core/interrupt.hpp"
 #include "dempnm/core/parameters.hpp"
 #include "dempnm/core/progress.hpp"
-#include "process.hpp"
+#include "dempnm/lab/process.hpp"
 
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
@@ -227,7 +227,7 @@ PYBIND11_MODULE(_dempnm, m) {
           "The case-file schema of a command: one dict per key (key, type, default, unit, ...).");
     m.def("case_commands", &dempnm::app::case_commands, "The commands that read a case file.");
     m.def(
-        "set_executable", [](const std::string& exe) { dempnm::app::set_executable_path(exe); },
+        "set_executable", [](const std::string& exe) { dempnm::lab::set_executable_path(exe); },
         py::arg("path"), "The dempnm executable that a study starts for its triaxial tests.");
     m.attr("executable") = DEMPNM_EXECUTABLE;
 }

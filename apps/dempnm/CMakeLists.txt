@@ -6,7 +6,6 @@ add_library(dempnm_cli STATIC ${_cli_srcs})
 target_include_directories(dempnm_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(dempnm_cli PUBLIC dempnm_lab CLI11::CLI11)
 dempnm_set_warnings(dempnm_cli)
-target_compile_definitions(dempnm_cli PRIVATE DEMPNM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(dempnm main.cpp)
 target_link_libraries(dempnm PRIVATE dempnm_cli)

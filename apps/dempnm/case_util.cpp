@@ -3,11 +3,13 @@
 #include "commands.hpp"
 #include "dempnm/core/error.hpp"
 #include "dempnm/core/interrupt.hpp"
-#include "dempnm/core/parallel.hpp"
-#include "dempnm/io/atomic_file.hpp"
 #include "dempnm/io/config.hpp"
 
+#include <cerrno>
+#include <cmath>
 #include <csignal>
+#include <cstdio>
+#include <cstdlib>
 
 namespace dempnm::app {
 namespace {
@@ -16,6 +18,18 @@ bool g_signal_handlers_allowed = false;
 
 extern "C" void on_stop_signal(int sig) {
     request_stop(sig);
+}
+
+std::string range_text(double v) {
+    if (std::abs(v) == std::numeric_limits<double>::max())
+        return v < 0 ? "-inf" : "inf";
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%g", v);
+    return buf;
+}
+
+std::string range_text(std::int64_t v) {
+    return v == std::numeric_limits<std::int64_t>::max() ? "inf" : std::to_string(v);
 }
 
 } // namespace
@@ -39,12 +53,32 @@ void stop_on_signals() {
     }
 }
 
+void add_case_options(CLI::App* cmd, CaseOptions& o, const std::string& command,
+                      const std::string& threads_help) {
+    cmd->add_option("case", o.case_path,
+                    "TOML case file (see 'dempnm print-defaults " + command + "')")
+        ->check(CLI::ExistingFile);
+    add_set_option(cmd, o.sets);
+    cmd->add_option("--threads", o.threads, threads_help)->check(whole_in(0, 4096));
+    cmd->add_flag("--check", o.check, "validate the case and the command line, run nothing");
+}
+
+void add_run_options(CLI::App* cmd, CaseOptions& o, const std::string& out_help) {
+    cmd->add_option("--out", o.out, out_help + " (required unless --check)");
+    cmd->add_flag("--quiet", o.quiet, "no progress output");
+}
+
 ParamSet load_case(const std::string& command, const std::string& case_path,
                    const std::vector<std::string>& sets) {
     ParamSet p(case_schema(command));
-    if (!case_path.empty()) io::read_case_file(case_path, p);
+    if (!case_path.empty())
+        io::read_case_file(case_path, p);
     apply_sets(p, sets);
     return p;
+}
+
+ParamSet load_case(const std::string& command, const CaseOptions& o) {
+    return load_case(command, o.case_path, o.sets);
 }
 
 void add_set_option(CLI::App* cmd, std::vector<std::string>& sets) {
@@ -66,19 +100,37 @@ void apply_sets(ParamSet& params, const std::vector<std::string>& sets) {
     }
 }
 
-void start_run_folder(const std::filesystem::path& dir, const ParamSet& params,
-                      const std::string& command, int threads) {
-    io::ensure_directory(dir);
-    std::string text = "# dempnm 0.1.0, command '" + command + "', " + std::to_string(threads) +
-                       " thread(s). The resolved case: rerun with\n#   dempnm " + command +
-                       " run.toml\n";
-    text += params.to_toml();
-    io::write_text_file(dir / "run.toml", text);
+const std::string& required_out(const CaseOptions& o) {
+    if (o.out.empty())
+        throw CLI::RequiredError("--out");
+    return o.out;
 }
 
-int use_threads(int requested) {
-    if (requested > 0) set_thread_count(requested);
-    return thread_count();
+CLI::Validator finite_in(double lo, double hi) {
+    const std::string range = "[" + range_text(lo) + ", " + range_text(hi) + "]";
+    return CLI::Validator(
+        [lo, hi, range](std::string& text) -> std::string {
+            char* end = nullptr;
+            const double v = std::strtod(text.c_str(), &end);
+            if (text.empty() || *end != '\0' || !std::isfinite(v) || v < lo || v > hi)
+                return "found '" + text + "', expected a finite number in " + range;
+            return {};
+        },
+        "FLOAT in " + range);
+}
+
+CLI::Validator whole_in(std::int64_t lo, std::int64_t hi) {
+    const std::string range = "[" + range_text(lo) + ", " + range_text(hi) + "]";
+    return CLI::Validator(
+        [lo, hi, range](std::string& text) -> std::string {
+            char* end = nullptr;
+            errno = 0;
+            const long long v = std::strtoll(text.c_str(), &end, 10);
+            if (text.empty() || *end != '\0' || errno != 0 || v < lo || v > hi)
+                return "found '" + text + "', expected a whole number in " + range;
+            return {};
+        },
+        "INT in " + range);
 }
 
 } // namespace dempnm::app

@@ -1,18 +1,42 @@
 #pragma once
-// Shared plumbing of the subcommands: case files, the run folder, thread count, summaries.
+// Shared plumbing of the subcommands: the options every case-reading command shares, case files,
+// number checks, signals. The work itself is in lab/ (each command calls one function there).
 #include "dempnm/core/parameters.hpp"
+#include "dempnm/lab/run_folder.hpp"
 
 #include <CLI/CLI.hpp>
-#include <filesystem>
+#include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
 namespace dempnm::app {
 
+using lab::start_run_folder;
+using lab::use_threads;
+
+/// The options of a command that reads a case: the case file, --set, --threads, --check and,
+/// for a command that writes a run folder, --out and --quiet.
+struct CaseOptions {
+    std::string case_path;
+    std::vector<std::string> sets;
+    std::string out;
+    int threads = 0;
+    bool quiet = false, check = false;
+};
+
+/// Add the positional case file (of `command`'s schema), --set, --threads (`threads_help`) and
+/// --check to `cmd`.
+void add_case_options(CLI::App* cmd, CaseOptions& o, const std::string& command,
+                      const std::string& threads_help = "OpenMP threads (0 = all cores)");
+/// Add --out (required unless --check) and --quiet to `cmd`.
+void add_run_options(CLI::App* cmd, CaseOptions& o, const std::string& out_help = "run folder");
+
 /// The command's schema with defaults, overridden by `case_path` when it is not empty, then by
 /// the `--set key=value` overrides in order.
 ParamSet load_case(const std::string& command, const std::string& case_path,
                    const std::vector<std::string>& sets = {});
+ParamSet load_case(const std::string& command, const CaseOptions& o);
 
 /// Add the repeatable `--set key=value` option (any key of the command's case file) to `cmd`.
 void add_set_option(CLI::App* cmd, std::vector<std::string>& sets);
@@ -21,13 +45,16 @@ void add_set_option(CLI::App* cmd, std::vector<std::string>& sets);
 /// the key, the value and what was expected.
 void apply_sets(ParamSet& params, const std::vector<std::string>& sets);
 
-/// Create the run folder and write run.toml: the fully resolved case, the version and the thread
-/// count, so that a run can be repeated exactly.
-void start_run_folder(const std::filesystem::path& dir, const ParamSet& params,
-                      const std::string& command, int threads);
+/// The run folder of --out: throws CLI's "--out is required" when it was not given.
+const std::string& required_out(const CaseOptions& o);
 
-/// Set the OpenMP thread count (0 = all cores) and return the count in use.
-int use_threads(int requested);
+/// A number option's check: a finite number in [lo, hi]; the error names the option, the value
+/// found and the range expected.
+CLI::Validator finite_in(double lo = -std::numeric_limits<double>::max(),
+                         double hi = std::numeric_limits<double>::max());
+/// A count option's check: a whole number in [lo, hi], with the same kind of error.
+CLI::Validator whole_in(std::int64_t lo,
+                        std::int64_t hi = std::numeric_limits<std::int64_t>::max());
 
 /// The commands that stop cleanly on request (prepare, wet, triaxial, study) call this before their
 /// work: where the process's main has allowed it (the CLI, not the Python module, which handles

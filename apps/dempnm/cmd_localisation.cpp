@@ -1,13 +1,13 @@
-// dempnm localisation --run DIR: is a triaxial run's deformation uniform, bulging or in a shear
-// band (lab/localisation.hpp)? Reads the run's particle snapshots; writes localisation.csv,
-// localisation.json and the local strain fields (strain.pvd) into the run folder. `dempnm
-// triaxial` runs it at the end of every test; this command reruns it, e.g. with other settings.
+// dempnm localisation [case.toml] --run DIR: is a triaxial run's deformation uniform, bulging or
+// in a shear band (lab/localisation.hpp)? Reads the run's particle snapshots; writes
+// localisation.csv, localisation.json and the local strain fields (strain.pvd) into the run
+// folder. `dempnm triaxial` runs it at the end of every test; this command reruns it, e.g. with
+// other settings (--set localisation.radius=2, or the aliases --radius, --window,
+// --critical-window).
 #include "case_util.hpp"
 #include "commands.hpp"
-#include "dempnm/core/error.hpp"
 #include "dempnm/lab/localisation.hpp"
 
-#include <cmath>
 #include <cstdio>
 #include <memory>
 
@@ -24,33 +24,34 @@ void print_localisation(const std::vector<lab::LocalisationInterval>& rows) {
 
 void register_localisation(CLI::App& app) {
     struct Options {
+        CaseOptions c;
         std::string run;
-        lab::LocalisationParams p;
-        int threads = 0;
+        std::string aliases[3]; ///< --radius, --window, --critical-window (typed by the schema)
     };
+    static const char* const keys[3][2] = {{"--radius", "localisation.radius"},
+                                           {"--window", "localisation.window"},
+                                           {"--critical-window", "localisation.critical_window"}};
     auto o = std::make_shared<Options>();
     auto* cmd = app.add_subcommand(
         "localisation", "Local strain and shear-band search of a triaxial run's snapshots");
+    add_case_options(cmd, o->c, "localisation");
     cmd->add_option("--run", o->run, "a 'dempnm triaxial' run folder (required)")
         ->required()
         ->check(CLI::ExistingDirectory);
-    cmd->add_option("--radius", o->p.neighbour_diameters,
-                    "neighbourhood radius of the local strain, in mean diameters")
-        ->check(CLI::Range(1.0, 10.0))
-        ->capture_default_str();
-    cmd->add_option("--window", o->p.band.window_diameters,
-                    "band width searched, in mean diameters")
-        ->check(CLI::Range(1.0, 100.0))
-        ->capture_default_str();
-    cmd->add_option("--critical-window", o->p.critical_window,
-                    "axial strain of the last interval (the critical-state window)")
-        ->check(CLI::Range(1e-4, 1.0))
-        ->capture_default_str();
-    cmd->add_option("--threads", o->threads, "OpenMP threads (0 = all cores)")
-        ->check(CLI::NonNegativeNumber);
+    for (int k = 0; k < 3; ++k)
+        cmd->add_option(keys[k][0], o->aliases[k], std::string("the same as --set ") + keys[k][1]);
     cmd->callback([o] {
-        use_threads(o->threads);
-        print_localisation(lab::analyse_localisation(o->run, o->p));
+        ParamSet params = load_case("localisation", o->c);
+        for (int k = 0; k < 3; ++k)
+            if (!o->aliases[k].empty())
+                params.set_from_text(keys[k][1], o->aliases[k], keys[k][0]);
+        const lab::LocalisationParams p = lab::localisation_params(params);
+        if (o->c.check) {
+            std::printf("localisation: the case is valid (--check: nothing run)\n");
+            return;
+        }
+        use_threads(o->c.threads);
+        print_localisation(lab::analyse_localisation(o->run, p));
     });
 }
 

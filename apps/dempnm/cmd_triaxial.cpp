@@ -5,10 +5,10 @@
 #include "dempnm/core/error.hpp"
 #include "dempnm/coupling/coupling_parameters.hpp"
 #include "dempnm/io/atomic_file.hpp"
+#include "dempnm/lab/process.hpp"
 #include "dempnm/lab/triaxial.hpp"
 #include "dempnm/lab/water_coupling.hpp"
 #include "dempnm/lab/wetting.hpp"
-#include "plot_util.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -18,16 +18,14 @@ namespace dempnm::app {
 namespace {
 
 struct TriaxialOptions {
-    std::string case_path, specimen, out;
-    std::vector<std::string> sets;
+    CaseOptions c;
+    std::string specimen;
     double suction = 0.0;
     bool has_suction = false;
-    int threads = 0;
-    bool quiet = false, check = false;
 };
 
 void run_triaxial_command(const TriaxialOptions& o) {
-    ParamSet params = load_case("triaxial", o.case_path, o.sets);
+    ParamSet params = load_case("triaxial", o.c);
     lab::apply_triaxial_preset(params); // run.toml records the preset's values
     const lab::TriaxialParams tp = lab::triaxial_params(params);
     if (o.specimen.empty())
@@ -46,34 +44,32 @@ void run_triaxial_command(const TriaxialOptions& o) {
     }
     lab::TriaxialRun run;
     run.specimen_dir = o.specimen;
-    run.quiet = o.quiet;
+    run.quiet = o.c.quiet;
     run.has_suction = o.has_suction;
     run.suction = o.suction;
     lab::check_triaxial(tp, run);
-    if (o.check) {
+    if (o.c.check) {
         std::printf("triaxial: the case and the specimen are valid (--check: nothing run)\n");
         return;
     }
-    if (o.out.empty())
-        throw CLI::RequiredError("--out");
-    run.out_dir = o.out;
-    run.threads = use_threads(o.threads);
+    run.out_dir = required_out(o.c);
+    run.threads = use_threads(o.c.threads);
     stop_on_signals();
     run.case_toml = "# dempnm 0.1.0, command 'triaxial', " + std::to_string(run.threads) +
                     " thread(s), --specimen " + o.specimen + "\n" + params.to_toml();
     const io::JsonObject j = lab::run_triaxial(tp, run, water.get());
-    const auto out = std::filesystem::path(o.out);
+    const auto out = std::filesystem::path(o.c.out);
     io::ensure_directory(out / "plots");
-    run_plot_script("plot_triaxial.py", {(out / "triaxial.csv").string(), (out / "plots").string()},
-                    o.quiet);
+    lab::run_plot("plot", "plot_triaxial.py",
+                  {(out / "triaxial.csv").string(), (out / "plots").string()}, o.c.quiet);
     // Uniform, bulging or a shear band (lab/localisation.hpp): from the run's snapshots.
     lab::LocalisationParams lp;
     lp.critical_window = tp.critical_window;
     const auto loc = lab::analyse_localisation(out, lp);
-    if (!o.quiet)
+    if (!o.c.quiet)
         print_localisation(loc);
-    run_plot_script("plot_localisation.py",
-                    {(out / "localisation.csv").string(), (out / "plots").string()}, o.quiet);
+    lab::run_plot("plot", "plot_localisation.py",
+                  {(out / "localisation.csv").string(), (out / "plots").string()}, o.c.quiet);
     std::printf("%s\n", j.line().c_str());
 }
 
@@ -84,18 +80,12 @@ void register_triaxial(CLI::App& app) {
     auto* cmd = app.add_subcommand(
         "triaxial", "Drained triaxial compression of a prepared specimen (membrane or rigid "
                     "cylinder, constant strain rate); rerun on the same --out to resume");
-    cmd->add_option("case", o->case_path, "TOML case file (see 'dempnm print-defaults triaxial')")
-        ->check(CLI::ExistingFile);
-    add_set_option(cmd, o->sets);
+    add_case_options(cmd, o->c, "triaxial");
+    add_run_options(cmd, o->c);
     cmd->add_option("--specimen", o->specimen, "a 'dempnm prepare' run folder (required)");
     cmd->add_option("--suction", o->suction,
                     "matric suction [Pa]: the specimen is wetted at s (0: saturated, no capillary "
                     "force); without it the test is dry");
-    cmd->add_option("--out", o->out, "run folder (required unless --check)");
-    cmd->add_option("--threads", o->threads, "OpenMP threads (0 = all cores)")
-        ->check(CLI::NonNegativeNumber);
-    cmd->add_flag("--quiet", o->quiet, "no progress line");
-    cmd->add_flag("--check", o->check, "validate the case and the specimen, run nothing");
     cmd->callback([o, cmd] {
         o->has_suction = cmd->count("--suction") > 0;
         run_triaxial_command(*o);

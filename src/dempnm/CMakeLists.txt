@@ -23,3 +23,5 @@ target_link_libraries(dempnm_coupling PUBLIC dempnm_dem dempnm_pnm)
 
 dempnm_add_layer(dempnm_lab lab)
 target_link_libraries(dempnm_lab PUBLIC dempnm_coupling dempnm_io)
+# lab/process.cpp finds the plot scripts in the source tree when they are not installed.
+target_compile_definitions(dempnm_lab PRIVATE DEMPNM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

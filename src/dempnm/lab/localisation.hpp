@@ -19,6 +19,7 @@
 // * pattern: "uniform" (no window beats the noise and the threshold), "bulging" (it does, but the
 //   plane dips less than 30°: the middle of a barrelling specimen between the platens' dead
 //   zones), "shear band" (it does, dipping 30° or more).
+#include "dempnm/core/parameters.hpp"
 #include "dempnm/core/types.hpp"
 
 #include <cstdint>
@@ -94,6 +95,11 @@ struct LocalisationParams {
     double critical_window = 0.05;     ///< the "critical" interval ends at the last snapshot
     BandParams band;
 };
+
+/// The case of `dempnm localisation`: localisation.radius (R), localisation.window (the band
+/// width) and localisation.critical_window (localisation_case.cpp).
+std::vector<ParamSpec> localisation_schema();
+LocalisationParams localisation_params(const ParamSet& p);
 
 /// Analyse a triaxial run folder: particles.pvd's snapshots, consecutive intervals, the whole
 /// shear and the critical-state window. Writes localisation.csv, localisation.json (the whole shear

@@ -2,8 +2,9 @@
 // The paper's study (issue 11): a specimen, its SWRC and one suction-controlled triaxial test per
 // suction, assembled into χ, the power-law fit, tables, a summary and an HTML report. This file
 // holds what does not run a simulation: the [study] schema, the test folders' names and their
-// completeness, reading a finished test, and writing the study's outputs. The command
-// (apps/dempnm/cmd_study.cpp) runs the stages.
+// completeness, reading a finished test, and writing the study's outputs. Its pieces are in
+// lab/study/ (tests, sensitivity, verdicts, outputs, report); lab/study/pipeline.hpp runs the
+// stages.
 #include "dempnm/core/parameters.hpp"
 #include "dempnm/lab/capillary_estimate.hpp"
 #include "dempnm/lab/chi_analysis.hpp"
@@ -81,6 +82,13 @@ struct SensitivityCurve {
     std::vector<CapillaryPoint> points;
     CapillaryCurveFigures figures;
 };
+
+/// The capillary-stress estimate (capillary_estimate.hpp) of every coupling variant on the
+/// specimen, at `points` suctions on [0, the largest test suction] and the tests' suctions. Only
+/// the points are kept (write_sensitivity); read_sensitivity derives the figures.
+std::vector<SensitivityCurve> run_sensitivity(const dem::System& specimen,
+                                              const coupling::CouplingOptions& base,
+                                              const std::vector<double>& suctions, int points);
 
 /// Write the curves to DIR/sensitivity/curves.csv (one row per variant and suction; names and
 /// descriptions hold no comma) and read them back; read returns an empty list when the file

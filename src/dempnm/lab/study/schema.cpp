@@ -1,24 +1,39 @@
-// dempnm run [case.toml] --out DIR: the main job, the paper's study (dempnm study, docs/study.md)
-// on a demonstration case that finishes in minutes on two cores: a smaller specimen, fewer
-// suctions, a faster shear (see run_schema for what is reduced). The options are the study's.
-#include "commands.hpp"
+// The composed schemas of the study and of its demonstration (`dempnm run`).
+#include "dempnm/coupling/coupling_parameters.hpp"
+#include "dempnm/lab/prepare_run.hpp"
 #include "dempnm/lab/study.hpp"
+#include "dempnm/lab/study/pipeline.hpp"
+#include "dempnm/lab/swrc.hpp"
+#include "dempnm/lab/triaxial.hpp"
 
-namespace dempnm::app {
+namespace dempnm::lab {
+namespace {
 
-void set_swrc_specimen(ParamSet& sw, const dem::System& s, const std::filesystem::path& packing) {
-    if (!s.cylinders.empty())
-        sw.set_numbers("specimen.cylinder",
-                       {s.cylinders[0].cx, s.cylinders[0].cy, s.cylinders[0].radius,
-                        s.planes[0].point.z(), s.planes[1].point.z()},
-                       "specimen");
-    else
-        sw.set_numbers("specimen.box",
-                       {s.planes[2].point.x(), s.planes[4].point.y(), s.planes[0].point.z(),
-                        s.planes[3].point.x(), s.planes[5].point.y(), s.planes[1].point.z()},
-                       "specimen");
-    sw.set_text("specimen.axis", "z", "specimen");
-    sw.set_text("packing.file", packing.string(), "specimen");
+/// The SWRC keys the study sets from the specimen itself.
+bool set_from_specimen(const std::string& key) {
+    return key == "packing.file" || key == "specimen.box" || key == "specimen.cylinder" ||
+           key == "specimen.axis";
+}
+
+} // namespace
+
+std::vector<ParamSpec> triaxial_case_schema() {
+    return join_schemas({triaxial_schema(), coupling::coupling_schema()});
+}
+
+std::vector<ParamSpec> study_schema() {
+    std::vector<ParamSpec> sw;
+    for (auto spec : swrc_schema()) {
+        if (set_from_specimen(spec.key))
+            continue;
+        if (spec.key == "path.imbibition")
+            spec.default_number = 1.0; // the main wetting branch
+        if (spec.key == "output.vtk_steps")
+            spec.default_number = 0;
+        spec.key = "swrc." + spec.key;
+        sw.push_back(spec);
+    }
+    return join_schemas({prepare_schema(), sw, triaxial_case_schema(), study_section_schema()});
 }
 
 /// The demonstration case: the study's schema with smaller defaults, sized to finish within
@@ -53,4 +68,19 @@ std::vector<ParamSpec> run_schema() {
     return out;
 }
 
-} // namespace dempnm::app
+void set_swrc_specimen(ParamSet& sw, const dem::System& s, const std::filesystem::path& packing) {
+    if (!s.cylinders.empty())
+        sw.set_numbers("specimen.cylinder",
+                       {s.cylinders[0].cx, s.cylinders[0].cy, s.cylinders[0].radius,
+                        s.planes[0].point.z(), s.planes[1].point.z()},
+                       "specimen");
+    else
+        sw.set_numbers("specimen.box",
+                       {s.planes[2].point.x(), s.planes[4].point.y(), s.planes[0].point.z(),
+                        s.planes[3].point.x(), s.planes[5].point.y(), s.planes[1].point.z()},
+                       "specimen");
+    sw.set_text("specimen.axis", "z", "specimen");
+    sw.set_text("packing.file", packing.string(), "specimen");
+}
+
+} // namespace dempnm::lab

@@ -1,4 +1,4 @@
-#include "process.hpp"
+#include "dempnm/lab/process.hpp"
 
 #include <cerrno>
 #include <cstdio>
@@ -11,7 +11,7 @@
 
 extern char** environ;
 
-namespace dempnm::app {
+namespace dempnm::lab {
 namespace {
 
 std::filesystem::path& executable_override() {
@@ -117,4 +117,4 @@ bool run_plot(const std::string& who, const std::string& script,
     return rc == 0;
 }
 
-} // namespace dempnm::app
+} // namespace dempnm::lab

@@ -1,13 +1,13 @@
 #pragma once
 // Child processes without a shell: an argument vector spawned with posix_spawn (so paths with
 // spaces or quotes need no quoting), its output into a log file. Used for the plot scripts and for
-// the triaxial tests of a study.
+// the triaxial tests of a study (lab/study/pipeline.hpp).
 #include <filesystem>
 #include <string>
 #include <sys/types.h>
 #include <vector>
 
-namespace dempnm::app {
+namespace dempnm::lab {
 
 /// The dempnm executable, for children that run dempnm itself: this process's own
 /// (/proc/self/exe), unless set_executable_path() named another (the Python module, whose process
@@ -33,4 +33,4 @@ int wait_process(pid_t pid, bool block = true);
 bool run_plot(const std::string& who, const std::string& script,
               const std::vector<std::string>& args, bool quiet);
 
-} // namespace dempnm::app
+} // namespace dempnm::lab
