@@ -96,6 +96,52 @@ expect_error "triaxial --set: out of range" "--set triaxial.stiffness_scale=2" "
 expect_error "triaxial --set: unknown key" "unknown parameter 'triaxial.stiffnes_scale'" \
     -- triaxial --specimen nowhere --set triaxial.stiffnes_scale=0.1 --out run_tx_key
 
+# --- numbers on the command line: finite and in range, on every command ------------------------
+# Each error names the option (or the --set item), the value found and what was expected.
+mkdir -p tx_run
+expect_error "localisation --set: out of range" "--set localisation.radius=20" "localisation.radius" \
+    "[1.0, 10.0]" -- localisation --run tx_run --set localisation.radius=20 --check
+expect_error "localisation --set: not finite" "--set localisation.window=inf" "localisation.window" \
+    -- localisation --run tx_run --set localisation.window=inf --check
+expect_error "localisation --set: unknown key" "unknown parameter 'localisation.radiuss'" \
+    -- localisation --run tx_run --set localisation.radiuss=2 --check
+expect_error "localisation --radius nan (an alias of localisation.radius)" "--radius" \
+    "localisation.radius" "nan" -- localisation --run tx_run --radius nan --check
+expect_error "localisation --critical-window 0" "--critical-window" "localisation.critical_window" \
+    "[1e-04, 1.0]" -- localisation --run tx_run --critical-window 0 --check
+expect_ok "localisation --set: a valid value" localisation --run tx_run --set localisation.radius=2 \
+    --window 8 --check
+run print-defaults localisation
+[[ $RC -eq 0 && $OUT == *"radius = 1.75"* ]] || fail "print-defaults localisation: $OUT"
+expect_error "bench dem --squeeze nan" "--squeeze" "'nan'" "finite number in [0, 0.1]" \
+    -- bench dem --squeeze nan
+expect_error "bench dem --capillary inf" "--capillary" "'inf'" "finite" -- bench dem --capillary inf
+expect_error "bench dem --steps 0" "--steps" "'0'" "whole number in [1, inf]" -- bench dem --steps 0
+expect_error "bench dem --set: not finite" "--set contact.friction=inf" "contact.friction" \
+    "[0.0, 10.0]" -- bench dem --packing tiny.csv --set contact.friction=inf
+expect_error "bench pnm --porosity 2" "--porosity" "'2'" "[0.3, 0.9]" -- bench pnm --porosity 2
+expect_error "bench pnm --repeat 0" "--repeat" "[1, 1000]" -- bench pnm --repeat 0
+expect_error "bench pnm --set: not a choice" "--set network.entry_pressure=young" \
+    '"msp", "inscribed"' -- bench pnm --packing tiny.csv --set network.entry_pressure=young
+expect_error "wet --suction nan" "--suction" "'nan'" "finite" -- wet --specimen nowhere --suction nan \
+    --out run_wet_nan
+expect_error "wet --suction -1" "--suction" "[0, 1e+09]" -- wet --specimen nowhere --suction -1 \
+    --out run_wet_neg
+expect_error "swrc --contact-angle nan" "--contact-angle" "fluid.contact_angle_deg" "nan" \
+    -- swrc --packing tiny.csv --contact-angle nan --out run_swrc_nan
+expect_error "swrc --surface-tension inf" "--surface-tension" "fluid.surface_tension" \
+    -- swrc --packing tiny.csv --surface-tension inf --out run_swrc_inf
+expect_error "swrc --vtk-steps 1.5" "--vtk-steps" "output.vtk_steps" \
+    -- swrc --packing tiny.csv --vtk-steps 1.5 --out run_swrc_vtk
+expect_error "prepare --set: nan" "--set contact.friction=nan" "contact.friction" \
+    -- prepare --set contact.friction=nan --out run_prep_nan
+expect_error "prepare --threads -1" "--threads" "'-1'" "[0, 4096]" -- prepare --threads -1 --check
+expect_error "prepare --seed -3" "--seed" "'-3'" -- prepare --seed -3 --check
+expect_error "study --jobs 0" "--jobs" "'0'" "[1, inf]" -- study --jobs 0 --check
+expect_error "study --set: inf" "--set study.fit_min_suction=inf" "study.fit_min_suction" \
+    -- study --set study.fit_min_suction=inf --check
+expect_error "triaxial --threads x" "--threads" "'x'" -- triaxial --specimen nowhere --threads x --check
+
 # No failed command may leave a run folder (validation comes before anything is written).
 for d in run_*; do
     [[ -e $d ]] && fail "a failed command left the run folder '$d'"
