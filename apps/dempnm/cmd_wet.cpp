@@ -5,9 +5,7 @@
 #include "commands.hpp"
 #include "dempnm/lab/wet_run.hpp"
 
-#include <cmath>
 #include <cstdio>
-#include <limits>
 
 namespace dempnm::app {
 namespace {
@@ -15,13 +13,13 @@ namespace {
 struct WetOptions {
     CaseOptions c;
     std::string specimen;
-    double suction = std::numeric_limits<double>::quiet_NaN(); ///< NaN: the case's
+    std::string suction; ///< an alias of wetting.suction ("": the case's)
 };
 
 void run_wet(const WetOptions& o) {
     ParamSet params = load_case("wet", o.c);
-    if (!std::isnan(o.suction))
-        params.set_number("wetting.suction", o.suction, "--suction");
+    if (!o.suction.empty())
+        params.set_from_text("wetting.suction", o.suction, "--suction");
     lab::check_wet_case(params);
     if (o.specimen.empty())
         throw CLI::RequiredError("--specimen");
@@ -49,8 +47,8 @@ void register_wet(CLI::App& app) {
     add_case_options(cmd, o->c, "wet");
     add_run_options(cmd, o->c);
     cmd->add_option("--specimen", o->specimen, "a 'dempnm prepare' run folder");
-    cmd->add_option("--suction", o->suction, "suction s = u_a - u_w [Pa] (overrides the case)")
-        ->check(finite_in(0.0, 1e9));
+    cmd->add_option("--suction", o->suction,
+                    "suction s = u_a - u_w [Pa] (overrides the case: wetting.suction)");
     cmd->callback([o] { run_wet(*o); });
 }
 

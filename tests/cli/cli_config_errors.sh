@@ -123,10 +123,10 @@ expect_error "bench pnm --porosity 2" "--porosity" "'2'" "[0.3, 0.9]" -- bench p
 expect_error "bench pnm --repeat 0" "--repeat" "[1, 1000]" -- bench pnm --repeat 0
 expect_error "bench pnm --set: not a choice" "--set network.entry_pressure=young" \
     '"msp", "inscribed"' -- bench pnm --packing tiny.csv --set network.entry_pressure=young
-expect_error "wet --suction nan" "--suction" "'nan'" "finite" -- wet --specimen nowhere --suction nan \
-    --out run_wet_nan
-expect_error "wet --suction -1" "--suction" "[0, 1e+09]" -- wet --specimen nowhere --suction -1 \
-    --out run_wet_neg
+expect_error "wet --suction nan (an alias of wetting.suction)" "--suction" "wetting.suction" "nan" \
+    -- wet --specimen nowhere --suction nan --out run_wet_nan
+expect_error "wet --suction -1" "--suction" "wetting.suction" "-1" \
+    -- wet --specimen nowhere --suction -1 --out run_wet_neg
 expect_error "swrc --contact-angle nan" "--contact-angle" "fluid.contact_angle_deg" "nan" \
     -- swrc --packing tiny.csv --contact-angle nan --out run_swrc_nan
 expect_error "swrc --surface-tension inf" "--surface-tension" "fluid.surface_tension" \
