@@ -41,22 +41,10 @@ io::Packing generate_packing(std::int64_t n, std::int64_t seed) {
     return io::packing_of(s);
 }
 
-} // namespace
-
-std::string bench_dem(const BenchDemOptions& o, const ParamSet& params) {
-    const int threads = use_threads(o.threads);
-    if (!o.kernel.empty())
-        dem::select_pair_kernel(dem::parse_pair_kernel(o.kernel, "--kernel"));
-    io::Packing packing;
-    if (!o.packing.empty()) {
-        packing = io::read_packing_csv(o.packing);
-    } else {
-        packing = generate_packing(o.generate, o.seed);
-    }
-    if (!o.write_packing.empty())
-        io::write_packing_csv(o.write_packing, packing);
-
-    dem::System s;
+/// The packing's spheres in a box of walls: --box or the packing's bounding box, moved in by
+/// --squeeze. Returns the box.
+pnm::Specimen load_box(const BenchDemOptions& o, const ParamSet& params, const io::Packing& packing,
+                       dem::System& s) {
     dem::apply_dem_parameters(params, s);
     const double density = dem::particle_density(params);
     Vec3 lo = packing.centres[0], hi = packing.centres[0];
@@ -88,60 +76,87 @@ std::string bench_dem(const BenchDemOptions& o, const ParamSet& params) {
         s.planes.push_back(a);
         s.planes.push_back(b);
     }
-    // --capillary: the capillary attraction on, with β drawn at random or from the packing's
-    // drained pore network (the box's bottom and top walls as water and air reservoirs).
-    double network_seconds = 0.0;
-    std::unique_ptr<coupling::CapillaryCoupling> water;
     pnm::Specimen box;
     box.shape = pnm::SpecimenShape::box;
     box.box_min = lo;
     box.box_max = hi;
-    if (o.capillary > 0.0) {
-        s.capillary.rule = coupling::parse_beta_rule(o.beta_rule, "--beta-rule");
-        if (o.beta == "network") {
-            coupling::CouplingOptions co;
-            co.suction = o.capillary;
-            co.rule = s.capillary.rule;
-            co.model = coupling::parse_water_model(o.model, "--model");
-            water = std::make_unique<coupling::CapillaryCoupling>(co);
-            water->update(s, box, 0.0);
-            network_seconds = water->figures().last_build_seconds;
-            std::fprintf(stderr,
-                         "bench dem: network at s = %g Pa: S_r = %.3f, mean beta %.3f, "
-                         "%.2f s\n",
-                         o.capillary, water->figures().degree_of_saturation,
-                         water->figures().mean_beta, network_seconds);
-        } else {
-            Rng rng(static_cast<std::uint64_t>(o.seed));
-            for (double& b : s.particles.beta)
-                b = rng.uniform(0.0, 1.0);
-            s.capillary.suction = o.capillary;
-            s.refresh_capillary();
-        }
+    return box;
+}
+
+/// --capillary: the capillary attraction on, with β drawn at random or from the packing's
+/// drained pore network (the box's bottom and top walls as water and air reservoirs). Returns the
+/// coupling of --beta network (else null); `network_seconds` is its network's build time.
+std::unique_ptr<coupling::CapillaryCoupling> set_capillary(const BenchDemOptions& o,
+                                                           const pnm::Specimen& box, dem::System& s,
+                                                           double& network_seconds) {
+    network_seconds = 0.0;
+    if (!(o.capillary > 0.0))
+        return nullptr;
+    s.capillary.rule = coupling::parse_beta_rule(o.beta_rule, "--beta-rule");
+    if (o.beta != "network") {
+        Rng rng(static_cast<std::uint64_t>(o.seed));
+        for (double& b : s.particles.beta)
+            b = rng.uniform(0.0, 1.0);
+        s.capillary.suction = o.capillary;
+        s.refresh_capillary();
+        return nullptr;
     }
+    coupling::CouplingOptions co;
+    co.suction = o.capillary;
+    co.rule = s.capillary.rule;
+    co.model = coupling::parse_water_model(o.model, "--model");
+    auto water = std::make_unique<coupling::CapillaryCoupling>(co);
+    water->update(s, box, 0.0);
+    network_seconds = water->figures().last_build_seconds;
+    std::fprintf(stderr, "bench dem: network at s = %g Pa: S_r = %.3f, mean beta %.3f, %.2f s\n",
+                 o.capillary, water->figures().degree_of_saturation, water->figures().mean_beta,
+                 network_seconds);
+    return water;
+}
+
+/// The timed steps. pore_pressure: the fluid forces are recomputed every refresh_interval steps
+/// (as the wetting does after each chunk), inside the timed run; their share is timed apart too
+/// (`refresh_seconds`). Returns the seconds of the whole.
+double timed_run(const BenchDemOptions& o, const pnm::Specimen& box, dem::System& s,
+                 coupling::CapillaryCoupling* water, double& refresh_seconds) {
+    const bool refresh = water && water->options().model == coupling::WaterModel::pore_pressure;
+    refresh_seconds = 0.0;
+    Timer timer;
+    if (!refresh) {
+        s.run(o.steps);
+        return timer.seconds();
+    }
+    for (std::int64_t done = 0; done < o.steps;) {
+        const std::int64_t n = std::min<std::int64_t>(o.refresh_interval, o.steps - done);
+        s.run(n);
+        done += n;
+        Timer r;
+        water->refresh_fluid(s, box);
+        refresh_seconds += r.seconds();
+    }
+    return timer.seconds();
+}
+
+} // namespace
+
+std::string bench_dem(const BenchDemOptions& o, const ParamSet& params) {
+    const int threads = use_threads(o.threads);
+    if (!o.kernel.empty())
+        dem::select_pair_kernel(dem::parse_pair_kernel(o.kernel, "--kernel"));
+    const io::Packing packing =
+        o.packing.empty() ? generate_packing(o.generate, o.seed) : io::read_packing_csv(o.packing);
+    if (!o.write_packing.empty())
+        io::write_packing_csv(o.write_packing, packing);
+    dem::System s;
+    const pnm::Specimen box = load_box(o, params, packing, s);
+    double network_seconds = 0.0, refresh_seconds = 0.0;
+    const auto water = set_capillary(o, box, s, network_seconds);
     // Warm-up: the first Verlet build, the timestep and the first steps are not timed.
     s.run(o.warmup);
     const auto cc0 = dem::count_contacts(s);
     const std::int64_t rebuilds0 = s.rebuild_count;
     s.profile_phases = o.phases;
-    // pore_pressure: the fluid forces are recomputed every refresh_interval steps (as the wetting
-    // does after each chunk), inside the timed run; their share is timed apart too.
-    const bool refresh = water && water->options().model == coupling::WaterModel::pore_pressure;
-    double refresh_seconds = 0.0;
-    Timer timer;
-    if (refresh) {
-        for (std::int64_t done = 0; done < o.steps;) {
-            const std::int64_t n = std::min<std::int64_t>(o.refresh_interval, o.steps - done);
-            s.run(n);
-            done += n;
-            Timer r;
-            water->refresh_fluid(s, box);
-            refresh_seconds += r.seconds();
-        }
-    } else {
-        s.run(o.steps);
-    }
-    const double seconds = timer.seconds();
+    const double seconds = timed_run(o, box, s, water.get(), refresh_seconds);
     const auto cc = dem::count_contacts(s);
     const double n = static_cast<double>(s.particles.size());
     io::JsonObject j;

@@ -25,6 +25,56 @@ double process_cpu_seconds() {
     return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
+/// A random dense packing of --generate spheres (swrc_test_packing.hpp); without --box or
+/// --cylinder, its specimen becomes the settings' (the axis kept).
+io::Packing generated_packing(const BenchPnmOptions& o, SwrcSettings& settings) {
+    if (o.generate < 4)
+        throw InputError("--generate " + std::to_string(o.generate) +
+                         ", expected at least 4 spheres");
+    TestPackingOptions g;
+    g.count = static_cast<std::size_t>(o.generate);
+    g.seed = static_cast<std::uint64_t>(o.seed);
+    g.porosity = o.porosity;
+    std::fprintf(stderr, "bench pnm: generating %lld spheres (d 11.7-34.5 um, n = %.3f)...\n",
+                 static_cast<long long>(o.generate), o.porosity);
+    const Timer t;
+    const TestPacking tp = generate_test_packing(g);
+    std::fprintf(stderr, "bench pnm: generated in %.1f s, largest overlap %.2e r\n", t.seconds(),
+                 tp.max_overlap);
+    io::Packing packing;
+    packing.centres = tp.centres;
+    packing.radii = tp.radii;
+    if (o.box.empty() && o.cylinder.empty()) {
+        const int axis = settings.specimen.axis;
+        settings.specimen = tp.specimen;
+        settings.specimen.axis = axis;
+        settings.specimen_given = true;
+    }
+    return packing;
+}
+
+/// The whole event-driven primary drainage curve of `net` with trapping into `curve`; returns
+/// the number of invasion events.
+std::size_t drainage_curve(const pnm::PoreNetwork& net, const SwrcSettings& settings,
+                           std::vector<SwrcPoint>& curve) {
+    std::vector<std::uint8_t> counted;
+    pnm::Invasion invasion(invasion_network(net, settings, counted), settings.trapping);
+    std::vector<pnm::InvasionEvent> ev;
+    invasion.drain_to(std::numeric_limits<double>::infinity(), &ev);
+    double counted_volume = 0.0, total_volume = 0.0;
+    for (std::size_t p = 0; p < net.pore_count(); ++p) {
+        total_volume += net.pore_volume[p];
+        if (counted[p])
+            counted_volume += net.pore_volume[p];
+    }
+    double water = counted_volume, water_all = total_volume;
+    std::size_t air = 0;
+    curve.assign(1, SwrcPoint{});
+    append_event_points(ev, true, net.pore_volume, counted, counted_volume, total_volume, water,
+                        water_all, air, curve[0], curve);
+    return ev.size();
+}
+
 } // namespace
 
 std::string bench_pnm(const BenchPnmOptions& o, const ParamSet& base) {
@@ -39,34 +89,9 @@ std::string bench_pnm(const BenchPnmOptions& o, const ParamSet& base) {
         params.set_text("specimen.cylinder", o.cylinder, "--cylinder");
     SwrcSettings settings = swrc_settings(params);
 
-    io::Packing packing;
-    std::string source = o.packing;
-    if (!o.packing.empty()) {
-        packing = io::read_packing_csv(o.packing);
-    } else {
-        if (o.generate < 4)
-            throw InputError("--generate " + std::to_string(o.generate) +
-                             ", expected at least 4 spheres");
-        TestPackingOptions g;
-        g.count = static_cast<std::size_t>(o.generate);
-        g.seed = static_cast<std::uint64_t>(o.seed);
-        g.porosity = o.porosity;
-        std::fprintf(stderr, "bench pnm: generating %lld spheres (d 11.7-34.5 um, n = %.3f)...\n",
-                     static_cast<long long>(o.generate), o.porosity);
-        const Timer t;
-        const TestPacking tp = generate_test_packing(g);
-        std::fprintf(stderr, "bench pnm: generated in %.1f s, largest overlap %.2e r\n",
-                     t.seconds(), tp.max_overlap);
-        packing.centres = tp.centres;
-        packing.radii = tp.radii;
-        if (o.box.empty() && o.cylinder.empty()) {
-            const int axis = settings.specimen.axis;
-            settings.specimen = tp.specimen;
-            settings.specimen.axis = axis;
-            settings.specimen_given = true;
-        }
-        source = "generated";
-    }
+    const io::Packing packing =
+        o.packing.empty() ? generated_packing(o, settings) : io::read_packing_csv(o.packing);
+    const std::string source = o.packing.empty() ? "generated" : o.packing;
     if (!o.write_packing.empty())
         io::write_packing_csv(o.write_packing, packing);
     const pnm::Specimen specimen =
@@ -93,24 +118,9 @@ std::string bench_pnm(const BenchPnmOptions& o, const ParamSet& base) {
         // The whole event-driven primary drainage curve with trapping.
         const Timer t_drain;
         const double cpu_drain = process_cpu_seconds();
-        std::vector<std::uint8_t> counted;
-        pnm::Invasion invasion(invasion_network(net, settings, counted), settings.trapping);
-        std::vector<pnm::InvasionEvent> ev;
-        invasion.drain_to(inf, &ev);
-        double counted_volume = 0.0, total_volume = 0.0;
-        for (std::size_t p = 0; p < net.pore_count(); ++p) {
-            total_volume += net.pore_volume[p];
-            if (counted[p])
-                counted_volume += net.pore_volume[p];
-        }
-        double water = counted_volume, water_all = total_volume;
-        std::size_t air = 0;
-        curve.assign(1, SwrcPoint{});
-        append_event_points(ev, true, net.pore_volume, counted, counted_volume, total_volume, water,
-                            water_all, air, curve[0], curve);
+        events = drainage_curve(net, settings, curve);
         best_drain = std::min(best_drain, t_drain.seconds());
         best_drain_cpu = std::min(best_drain_cpu, process_cpu_seconds() - cpu_drain);
-        events = ev.size();
     }
     const SwrcAnalysis a = analyse_drying(curve, true);
     io::JsonObject j;
