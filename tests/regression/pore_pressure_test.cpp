@@ -165,6 +165,45 @@ TEST(PorePressure, RestartWithTheFluidChannelIsBitIdentical) {
     EXPECT_THROW(wc.load_state(extra), InputError) << "a resumed run must keep the model";
 }
 
+TEST(PorePressure, RestartWithTheWaterMemoryIsBitIdentical) {
+    // The water's memory across rebuilds (coupling.water_memory): a rebuild after every chunk
+    // (update_displacement tiny), so that the resumed run's next networks take their states from
+    // the checkpoint's; the same bits and pore states as the uninterrupted run. A CPL3-era state
+    // (without the memory) is refused naming the key.
+    const double s = 40e3;
+    coupling::CouplingOptions co = pressure_options(s);
+    co.water_memory = true;
+    co.update_displacement = 1e-4;
+    const auto chunks = [&](dem::System& sys, coupling::CapillaryCoupling& water, int n) {
+        for (int k = 0; k < n; ++k) {
+            sys.run(200);
+            (void)water.maybe_update(sys, mould_outline(sys), 0.0);
+        }
+    };
+    dem::System a = specimen300();
+    coupling::CapillaryCoupling wa(co);
+    wa.update(a, mould_outline(a), 0.0);
+    chunks(a, wa, 2);
+    const std::string saved = wa.save_state();
+    dem::System b = a;
+    chunks(a, wa, 2);
+    EXPECT_GE(wa.figures().network_builds, 5u);
+    EXPECT_GT(wa.figures().carried_pores, wa.figures().pores / 2) << "most pores carry over";
+    coupling::CapillaryCoupling wb(co);
+    wb.load_state(saved);
+    wb.restore_network(b);
+    chunks(b, wb, 2);
+    EXPECT_TRUE(same_bits(a.particles.position, b.particles.position));
+    EXPECT_TRUE(same_bits(a.particles.fluid_force, b.particles.fluid_force));
+    ASSERT_EQ(wa.pore_state().size(), wb.pore_state().size());
+    EXPECT_TRUE(
+        std::equal(wa.pore_state().begin(), wa.pore_state().end(), wb.pore_state().begin()));
+    coupling::CouplingOptions off = co;
+    off.water_memory = false;
+    coupling::CapillaryCoupling wc(off);
+    EXPECT_THROW(wc.load_state(saved), InputError) << "a resumed run must keep the memory";
+}
+
 TEST(PorePressure, MembraneTriaxialAtSaturationCarriesNetStressPlusSuction) {
     // A 500-sphere dense specimen (300 spheres do not come to rest under the membrane even dry:
     // unbalanced-force ratio 0.02-0.03 after 300,000 steps a stage; docs/coupling.md), seated

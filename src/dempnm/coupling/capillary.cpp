@@ -246,6 +246,10 @@ void CapillaryCoupling::update(dem::System& s, const pnm::Specimen& outline, dou
         return;
     }
 
+    // The water's memory: the last network and its states, carried onto the new one (drain).
+    const std::shared_ptr<const pnm::PoreNetwork> previous = net_;
+    const std::vector<pnm::PoreState> previous_state = pore_state_;
+    const std::vector<double> previous_drained = pore_drained_at_;
     try {
         net_ = std::make_shared<pnm::PoreNetwork>(
             pnm::build_pore_network(build_positions_, radii, outline, opt_.network));
@@ -254,7 +258,10 @@ void CapillaryCoupling::update(dem::System& s, const pnm::Specimen& outline, dou
                                      "built: ") +
                          e.what());
     }
-    const std::vector<std::uint8_t> counted = drain();
+    const std::vector<std::uint8_t> counted =
+        opt_.water_memory && previous && previous_state.size() == previous->pore_count()
+            ? drain(previous.get(), previous_state, previous_drained)
+            : drain();
 
     // Spheres without throats (hidden, D15) take the network's mean wetted fraction.
     double all = 0.0, water = 0.0;
@@ -308,16 +315,101 @@ void CapillaryCoupling::update(dem::System& s, const pnm::Specimen& outline, dou
     fig_.network_seconds += fig_.last_build_seconds;
 }
 
-std::vector<std::uint8_t> CapillaryCoupling::drain() {
+std::size_t carry_pore_states(const pnm::PoreNetwork& from, std::span<const pnm::PoreState> state,
+                              std::span<const double> drained_at, const pnm::PoreNetwork& to,
+                              std::span<pnm::PoreState> carried,
+                              std::span<double> carried_drained) {
+    // A pore is its four vertices (sphere indices follow the ascending stable ids, so they are
+    // the same in both networks; wall vertices are negative): sorted, they key the old pores.
+    using Key = std::array<Index, 4>;
+    const auto key = [](const std::array<Index, 4>& v) {
+        Key k = v;
+        std::sort(k.begin(), k.end());
+        return k;
+    };
+    std::vector<std::pair<Key, Index>> old(from.pore_count());
+    for (std::size_t p = 0; p < from.pore_count(); ++p)
+        old[p] = {key(from.pore_vertices[p]), static_cast<Index>(p)};
+    std::sort(old.begin(), old.end());
+    std::size_t matched = 0;
+    std::vector<std::uint8_t> is_matched(to.pore_count(), 0);
+    for (std::size_t p = 0; p < to.pore_count(); ++p) {
+        const Key k = key(to.pore_vertices[p]);
+        const auto it = std::lower_bound(old.begin(), old.end(), std::make_pair(k, Index{-1}));
+        if (it == old.end() || it->first != k)
+            continue;
+        const auto o = static_cast<std::size_t>(it->second);
+        carried[p] = state[o];
+        if (!drained_at.empty())
+            carried_drained[p] = drained_at[o];
+        is_matched[p] = 1;
+        ++matched;
+    }
+    // A pore the new triangulation made (a flip) takes the phase of most of its carried
+    // neighbours, so that a flip does not leave a lone pocket of the primary drainage's phase
+    // among them; a tie, or no carried neighbour, keeps the primary drainage's.
+    for (std::size_t p = 0; p < to.pore_count(); ++p) {
+        if (is_matched[p])
+            continue;
+        int water = 0, air = 0;
+        double water_drained = 0.0;
+        for (Index t : to.pore_throats[p]) {
+            if (t < 0)
+                continue;
+            const auto [a, b] = to.throat_pores[static_cast<std::size_t>(t)];
+            const auto q = static_cast<std::size_t>(a == static_cast<Index>(p) ? b : a);
+            if (!is_matched[q])
+                continue;
+            if (pnm::holds_water(carried[q])) {
+                ++water;
+            } else {
+                ++air;
+                water_drained =
+                    std::max(water_drained, carried_drained.empty() ? 0.0 : carried_drained[q]);
+            }
+        }
+        if (water > air)
+            carried[p] = pnm::PoreState::water;
+        else if (air > water) {
+            carried[p] = pnm::PoreState::air;
+            if (!carried_drained.empty())
+                carried_drained[p] = water_drained;
+        }
+    }
+    return matched;
+}
+
+std::vector<std::uint8_t> CapillaryCoupling::drain(const pnm::PoreNetwork* previous,
+                                                   std::span<const pnm::PoreState> previous_state,
+                                                   std::span<const double> previous_drained) {
     const bool pressure_model = opt_.model == WaterModel::pore_pressure;
     std::vector<std::uint8_t> counted;
     pnm::Invasion invasion(drainage_network(*net_, counted, pressure_model), opt_.trapping);
     invasion.drain_to(opt_.suction);
+    if (previous != nullptr) {
+        // The memory: every pore the new triangulation shares with the last one keeps its
+        // phase (trapped clusters stay trapped, drained pores drained); the new pores take the
+        // primary drainage's; then the drainage goes on where the new entry pressures let it.
+        // Refilling at constant suction is not modelled: it needs the pore bodies' imbibition
+        // thresholds, which the coupling's network does not have (docs/coupling.md).
+        std::vector<pnm::PoreState> carried(invasion.pore_state().begin(),
+                                            invasion.pore_state().end());
+        std::vector<double> drained(invasion.pore_drainage_suction().begin(),
+                                    invasion.pore_drainage_suction().end());
+        fig_.carried_pores =
+            carry_pore_states(*previous, previous_state, previous_drained, *net_, carried, drained);
+        invasion.restore(carried, opt_.suction, drained);
+        invasion.drain_to(opt_.suction);
+    } else {
+        fig_.carried_pores = 0;
+    }
     pore_state_.assign(invasion.pore_state().begin(), invasion.pore_state().end());
     throat_invaded_.assign(invasion.throat_invaded().begin(), invasion.throat_invaded().end());
+    pore_drained_at_.assign(invasion.pore_drainage_suction().begin(),
+                            invasion.pore_drainage_suction().end());
     if (pressure_model)
-        pore_pressure_ = pore_pressures(*net_, pore_state_, invasion.pore_drainage_suction(),
-                                        opt_.suction, opt_.trapped_pressure);
+        pore_pressure_ = pore_pressures(*net_, pore_state_, pore_drained_at_, opt_.suction,
+                                        opt_.trapped_pressure);
     else
         pore_pressure_.clear();
     return counted;
@@ -398,8 +490,10 @@ void CapillaryCoupling::restore_network(dem::System& s) {
     // The bridges' state came with load_state; they act on the restored System.
     if (bridges_ && bridges_->active())
         bridges_->attach(s, bridge_fluid());
-    if (opt_.model != WaterModel::pore_pressure || !built_ || !(opt_.suction > 0.0) ||
-        build_ids_.empty())
+    // The network is rebuilt for the pore-pressure forces, and for the water's memory (the next
+    // build carries its states) in either model.
+    if ((opt_.model != WaterModel::pore_pressure && !opt_.water_memory) || !built_ ||
+        !(opt_.suction > 0.0) || build_ids_.empty())
         return;
     map_ = std::make_shared<ParticleVertexMap>(s);
     if (!std::equal(build_ids_.begin(), build_ids_.end(), map_->ids().begin(), map_->ids().end()))
@@ -411,7 +505,25 @@ void CapillaryCoupling::restore_network(dem::System& s) {
         radii[v] = s.particles.radius[index[v]];
     net_ = std::make_shared<pnm::PoreNetwork>(
         pnm::build_pore_network(build_positions_, radii, build_outline_, opt_.network));
-    (void)drain();
+    if (saved_state_.size() == net_->pore_count() &&
+        saved_invaded_.size() == net_->throat_count() &&
+        saved_drained_.size() == net_->pore_count()) {
+        // The saved states, not a new drainage: with the memory they depend on the history.
+        pore_state_ = saved_state_;
+        throat_invaded_ = saved_invaded_;
+        pore_drained_at_ = saved_drained_;
+        if (opt_.model == WaterModel::pore_pressure)
+            pore_pressure_ = pore_pressures(*net_, pore_state_, pore_drained_at_, opt_.suction,
+                                            opt_.trapped_pressure);
+    } else if (opt_.water_memory) {
+        throw InputError("coupling: the checkpoint's water states (" +
+                         std::to_string(saved_state_.size()) +
+                         " pores) do not fit the network "
+                         "rebuilt from its build positions (" +
+                         std::to_string(net_->pore_count()) + " pores)");
+    } else {
+        (void)drain();
+    }
 }
 
 bool CapillaryCoupling::needs_update(const dem::System& s, double axial_strain) const {
@@ -546,7 +658,8 @@ class Unbytes {
 
 constexpr std::uint32_t state_magic_v1 = 0x43504c31; // "CPL1"
 constexpr std::uint32_t state_magic_v2 = 0x43504c32; // "CPL2": + options and outline
-constexpr std::uint32_t state_magic = 0x43504c33;    // "CPL3": + the pendular bridges
+constexpr std::uint32_t state_magic_v3 = 0x43504c33; // "CPL3": + the pendular bridges
+constexpr std::uint32_t state_magic = 0x43504c34;    // "CPL4": + the water's memory
 
 } // namespace
 
@@ -601,15 +714,25 @@ std::string CapillaryCoupling::save_state() const {
     const std::string bridges = bridges_ ? bridges_->save_state() : std::string();
     b.put<std::uint64_t>(bridges.size());
     b.out += bridges;
+    // CPL4: the water's memory, the states of the last network (a resumed run carries them
+    // onto its next network as the uninterrupted run does).
+    b.put<std::uint8_t>(opt_.water_memory ? 1 : 0);
+    std::vector<std::uint8_t> states(pore_state_.size());
+    for (std::size_t p = 0; p < states.size(); ++p)
+        states[p] = static_cast<std::uint8_t>(pore_state_[p]);
+    b.put_vector(states);
+    b.put_vector(throat_invaded_);
+    b.put_vector(pore_drained_at_);
     return b.out;
 }
 
 void CapillaryCoupling::load_state(const std::string& bytes) {
     Unbytes u(bytes);
     const auto magic = u.get<std::uint32_t>();
-    if (magic != state_magic && magic != state_magic_v2 && magic != state_magic_v1)
+    if (magic != state_magic && magic != state_magic_v3 && magic != state_magic_v2 &&
+        magic != state_magic_v1)
         Unbytes::fail();
-    if (magic != state_magic && opt_.pendular_bridges)
+    if (magic != state_magic && magic != state_magic_v3 && opt_.pendular_bridges)
         throw InputError("coupling: the checkpoint's coupling state (" +
                          std::string(magic == state_magic_v1 ? "CPL1" : "CPL2") +
                          ") predates the pendular bridges, this run has "
@@ -685,7 +808,7 @@ void CapillaryCoupling::load_state(const std::string& bytes) {
         fig_.water_air_facets = u.get<std::uint64_t>();
         fig_.fluid_refreshes = u.get<std::uint64_t>();
     }
-    if (magic == state_magic) {
+    if (magic == state_magic || magic == state_magic_v3) {
         const bool pendular = u.get<std::uint8_t>() != 0;
         same(pendular == opt_.pendular_bridges, "coupling.pendular_bridges",
              pendular ? "on" : "off", opt_.pendular_bridges ? "on" : "off");
@@ -693,12 +816,35 @@ void CapillaryCoupling::load_state(const std::string& bytes) {
         if (bridges_)
             bridges_->load_state(bridges);
     }
+    saved_state_.clear();
+    saved_invaded_.clear();
+    saved_drained_.clear();
+    if (magic == state_magic) {
+        const bool memory = u.get<std::uint8_t>() != 0;
+        same(memory == opt_.water_memory, "coupling.water_memory", memory ? "true" : "false",
+             opt_.water_memory ? "true" : "false");
+        for (std::uint8_t x : u.get_vector<std::uint8_t>()) {
+            if (x > static_cast<std::uint8_t>(pnm::PoreState::trapped_air))
+                Unbytes::fail();
+            saved_state_.push_back(static_cast<pnm::PoreState>(x));
+        }
+        saved_invaded_ = u.get_vector<std::uint8_t>();
+        saved_drained_ = u.get_vector<double>();
+    } else if (opt_.water_memory && built_ && opt_.suction > 0.0) {
+        throw InputError("coupling: the checkpoint's coupling state (" +
+                         std::string(magic == state_magic_v3   ? "CPL3"
+                                     : magic == state_magic_v2 ? "CPL2"
+                                                               : "CPL1") +
+                         ") predates the water's memory across network rebuilds, this run has "
+                         "coupling.water_memory = true; resume with coupling.water_memory = false");
+    }
     if (!u.done() || build_positions_.size() != build_ids_.size())
         Unbytes::fail();
     net_.reset();
     map_.reset();
     pore_state_.clear();
     throat_invaded_.clear();
+    pore_drained_at_.clear();
     pore_pressure_.clear();
 }
 

@@ -96,6 +96,10 @@ struct CouplingOptions {
     /// Pendular bridges (pendular.hpp) on pairs whose network edge has drained; the case key
     /// coupling.pendular_bridges = auto turns them on for pore_pressure only.
     bool pendular_bridges = false;
+    /// Carry the pore states onto each new network (carry_pore_states) instead of draining it
+    /// from saturation: trapped clusters and drained pores persist (issue 16). Off by default:
+    /// with it the 40 kPa wetting in the mould no longer comes to rest (docs/coupling.md).
+    bool water_memory = false;
 };
 
 /// The affine displacement field u(x) = t + G (x − c) that fits displacements u_k of points x_k
@@ -129,6 +133,7 @@ struct WaterFigures {
     /// Under a membrane: the water's resultant along the axis on particles and platens before
     /// balance_axial_resultant spread it over the particles [N] (0 after a perfect balance).
     double axial_fluid_residual = 0.0;
+    std::size_t carried_pores = 0; ///< pores of the last network that kept their state
 };
 
 /// The water of a specimen at constant suction and the capillary forces it sets in a System.
@@ -203,8 +208,22 @@ class CapillaryCoupling {
     BridgeFluid bridge_fluid() const;
     /// The drainage of net_ to the suction: pore states, throats, pressures; returns the pores
     /// S_r is counted over.
-    std::vector<std::uint8_t> drain();
+    std::vector<std::uint8_t> drain(const pnm::PoreNetwork* previous = nullptr,
+                                    std::span<const pnm::PoreState> previous_state = {},
+                                    std::span<const double> previous_drained = {});
+    std::vector<double> pore_drained_at_; ///< per pore of net_: its last drainage suction (NaN)
+    /// From load_state (CPL4), for restore_network.
+    std::vector<pnm::PoreState> saved_state_;
+    std::vector<std::uint8_t> saved_invaded_;
+    std::vector<double> saved_drained_;
 };
+
+/// The water's memory across network rebuilds: each pore of `to` with the same four vertices as
+/// a pore of `from` takes that pore's state (and drainage suction); the others are left as they
+/// are. Returns how many were carried.
+std::size_t carry_pore_states(const pnm::PoreNetwork& from, std::span<const pnm::PoreState> state,
+                              std::span<const double> drained_at, const pnm::PoreNetwork& to,
+                              std::span<pnm::PoreState> carried, std::span<double> carried_drained);
 
 /// The invasion graph of a specimen's network for the coupling: air reservoir = pores on the top
 /// platen, water reservoir = pores on the bottom platen, sides impermeable (D5); `counted` = the

@@ -43,6 +43,12 @@ std::vector<ParamSpec> coupling_schema() {
                    "interfacial_area"),
         number_param("coupling.update_displacement", "-", 0.25, 1e-4, 100.0,
                      "... or when a particle has moved more than this x r_min (D7)"),
+        bool_param(
+            "coupling.water_memory", false,
+            "carry the pore states onto each new network (pores with the same four "
+            "spheres keep their phase, trapped clusters stay trapped, the drainage goes "
+            "on from there) instead of draining it from saturation; off by default: with it a "
+            "wetting at 40 kPa does not come to rest (docs/coupling.md)"),
     };
 }
 
@@ -65,6 +71,7 @@ CouplingOptions coupling_options(const ParamSet& p) {
     o.network.lateral_alpha = p.number("coupling.lateral_alpha");
     o.update_strain = p.number("coupling.update_strain");
     o.update_displacement = p.number("coupling.update_displacement");
+    o.water_memory = p.flag("coupling.water_memory");
     o.model = parse_water_model(p.text("coupling.model"), "coupling.model");
     o.trapped_pressure =
         parse_trapped_pressure(p.text("coupling.trapped_pressure"), "coupling.trapped_pressure");

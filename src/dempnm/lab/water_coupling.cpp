@@ -39,6 +39,7 @@ io::JsonObject network_json(const coupling::WaterFigures& f) {
         .add("throats", f.throats)
         .add("air_pores", f.air_pores)
         .add("trapped_water_pores", f.trapped_water_pores)
+        .add("carried_pores", f.carried_pores)
         .add("hidden_spheres", f.hidden_spheres);
     return net;
 }

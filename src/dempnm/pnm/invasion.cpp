@@ -145,6 +145,32 @@ void Invasion::apply_suction(double s, std::vector<InvasionEvent>* events) {
         imbibe_to(s, events);
 }
 
+void Invasion::restore(std::span<const PoreState> state, double s,
+                       std::span<const double> drained_at) {
+    const std::size_t np = net_.pore_count;
+    if (state.size() != np || (!drained_at.empty() && drained_at.size() != np))
+        throw InputError("invasion: restore with " + std::to_string(state.size()) + " states and " +
+                         std::to_string(drained_at.size()) + " drainage suctions for " +
+                         std::to_string(np) + " pores");
+    if (!(s >= 0.0) || !std::isfinite(s))
+        throw InputError("invasion: restore at suction " + std::to_string(s) +
+                         " Pa, expected a finite suction >= 0");
+    for (std::size_t p = 0; p < np; ++p) {
+        const bool water = holds_water(state[p]) || net_.water_reservoir[p];
+        state_[p] = water ? PoreState::water : PoreState::air;
+        drained_at_[p] = water ? nan : (drained_at.empty() ? s : drained_at[p]);
+    }
+    std::fill(refilled_at_.begin(), refilled_at_.end(), nan);
+    std::fill(entry_throat_.begin(), entry_throat_.end(), -1);
+    suction_ = s;
+    if (trapping_) {
+        label_components(false); // air cut off from the air reservoir
+        label_components(true);  // water cut off from the water reservoir
+    }
+    std::fill(invaded_.begin(), invaded_.end(), 0);
+    update_throats(true);
+}
+
 void Invasion::drain_to(double s, std::vector<InvasionEvent>* events) {
     if (!(s >= suction_))
         throw InputError("invasion: drainage to suction " + std::to_string(s) +

@@ -90,6 +90,14 @@ class Invasion {
     void imbibe_to(double s, std::vector<InvasionEvent>* events = nullptr);
     /// drain_to or imbibe_to, by direction.
     void apply_suction(double s, std::vector<InvasionEvent>* events = nullptr);
+    /// Start from given pore states at suction `s` instead of saturation (the water's memory
+    /// across network rebuilds): each pore holds water or air as given, water-reservoir pores
+    /// water; trapping is found anew (water without a path to the water reservoir, air without
+    /// one to the air reservoir); a throat is invaded when both its pores are connected air and
+    /// s ≥ P_e. `drained_at` (optional) the pores' last drainage suctions. Call drain_to(s) and
+    /// imbibe_to(s) afterwards to let the phases move where the new thresholds allow.
+    void restore(std::span<const PoreState> state, double s,
+                 std::span<const double> drained_at = {});
 
     double suction() const { return suction_; }
     const InvasionNetwork& network() const { return net_; }

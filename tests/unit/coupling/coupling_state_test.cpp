@@ -110,9 +110,11 @@ TEST(CouplingState, PendularBridgesMustMatchAndOldStatesPredateThem) {
     coupling::CapillaryCoupling without(off);
     EXPECT_THROW(without.load_state(bridged), InputError);
 
-    // A CPL2 state (before the bridges: the same bytes without the last section) still loads
-    // where the bridges are off, and is refused, naming the key, where they are on.
-    std::string old = bytes.substr(0, bytes.size() - 1 - 8);
+    // A CPL2 state (before the bridges: the same bytes without the last two sections, the
+    // water's memory (a flag and three empty vectors) and the bridges (a flag and an empty
+    // string)) still loads where the bridges are off, and is refused, naming the key, where
+    // they are on.
+    std::string old = bytes.substr(0, bytes.size() - (1 + 3 * 8) - (1 + 8));
     const std::uint32_t cpl2 = 0x43504c32;
     std::memcpy(old.data(), &cpl2, sizeof cpl2);
     coupling::CapillaryCoupling c(off);

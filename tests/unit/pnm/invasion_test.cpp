@@ -106,6 +106,59 @@ TEST(PnmInvasion, DeadEndWaterIsTrapped) {
     EXPECT_DOUBLE_EQ(saturation(free), 1.0 / 5.0);
 }
 
+// The water's memory (restore): a drained state restored at its suction is the same state;
+// a trapped cluster stays trapped even where the new entry pressures would let it drain from
+// saturation, and the drainage goes on from the restored air where it can.
+TEST(PnmInvasion, RestoreKeepsTrappedWaterAndDrainsOnFromTheRestoredAir) {
+    // Chain with a dead end: 0 (air) –1– 1 –2– 2 (water outlet); 1 –5– 3 –0.5– 4.
+    const auto net = graph(5, {{0, 1}, {1, 2}, {1, 3}, {3, 4}}, {1, 2, 5, 0.5}, {0}, {2});
+    Invasion inv(net);
+    inv.drain_to(1.5);
+    // 0 and 1 air, 2 outlet water; 3, 4 cut off behind pore 1.
+    ASSERT_EQ(inv.pore_state()[1], S::air);
+    ASSERT_EQ(inv.pore_state()[3], S::trapped_water);
+    const std::vector<PoreState> before(inv.pore_state().begin(), inv.pore_state().end());
+    Invasion again(net);
+    again.restore(before, 1.5);
+    again.drain_to(1.5);
+    for (std::size_t p = 0; p < before.size(); ++p)
+        EXPECT_EQ(again.pore_state()[p], before[p]) << p;
+    EXPECT_EQ(again.throat_invaded()[0], 1);
+    // Restored, the trapped cluster stays trapped: nothing can drain it.
+    Invasion kept(net);
+    kept.restore(before, 1.5);
+    kept.drain_to(3.0);
+    EXPECT_EQ(kept.pore_state()[3], S::trapped_water);
+    EXPECT_EQ(kept.pore_state()[4], S::trapped_water);
+    // A drained pore whose throat has narrowed above s: from saturation it would hold water,
+    // restored it stays air (refilling would need an imbibition threshold). Chain 0 (air) –1–
+    // 1 –1.2– 3 –3– 2 (outlet): at s = 1.5 pores 1 and 3 drain; then the 1–3 throat narrows.
+    const auto open_chain = graph(4, {{0, 1}, {1, 3}, {3, 2}}, {1, 1.2, 3}, {0}, {2});
+    Invasion dried(open_chain);
+    dried.drain_to(1.5);
+    ASSERT_EQ(dried.pore_state()[3], S::air);
+    const std::vector<PoreState> drained(dried.pore_state().begin(), dried.pore_state().end());
+    const auto narrowed = graph(4, {{0, 1}, {1, 3}, {3, 2}}, {1, 2, 3}, {0}, {2});
+    Invasion fresh(narrowed);
+    fresh.drain_to(1.5);
+    EXPECT_EQ(fresh.pore_state()[3], S::water);
+    Invasion remembered(narrowed);
+    remembered.restore(drained, 1.5, dried.pore_drainage_suction());
+    remembered.drain_to(1.5);
+    EXPECT_EQ(remembered.pore_state()[3], S::air);
+    EXPECT_DOUBLE_EQ(remembered.pore_drainage_suction()[3], dried.pore_drainage_suction()[3]);
+    // Air restored where it was; the throat to the outlet has narrowed below s: pore 2 stays
+    // water, and a restored air pore with no path to the air reservoir is trapped air.
+    std::vector<PoreState> odd = before;
+    odd[4] = S::air; // air inside the trapped cluster
+    Invasion t(net);
+    t.restore(odd, 1.5);
+    EXPECT_EQ(t.pore_state()[4], S::trapped_air);
+    EXPECT_EQ(t.pore_state()[2], S::water);
+    EXPECT_THROW(t.restore(std::vector<PoreState>(3, S::water), 1.5), InputError);
+    EXPECT_THROW(t.restore(before, -1.0), InputError);
+}
+
 // Loop 1–2–3–1 with the outlet at 3: draining 2 first does not cut anything off.
 TEST(PnmInvasion, LoopKeepsWaterConnected) {
     const auto net = graph(5, {{0, 1}, {1, 2}, {2, 3}, {1, 3}, {3, 4}}, {1, 2, 3, 6, 9}, {0}, {4});
