@@ -7,7 +7,9 @@
 #include "dempnm/io/atomic_file.hpp"
 #include "dempnm/io/config.hpp"
 
+#include <cmath>
 #include <csignal>
+#include <memory>
 
 namespace dempnm::app {
 namespace {
@@ -42,7 +44,8 @@ void stop_on_signals() {
 ParamSet load_case(const std::string& command, const std::string& case_path,
                    const std::vector<std::string>& sets) {
     ParamSet p(case_schema(command));
-    if (!case_path.empty()) io::read_case_file(case_path, p);
+    if (!case_path.empty())
+        io::read_case_file(case_path, p);
     apply_sets(p, sets);
     return p;
 }
@@ -76,8 +79,56 @@ void start_run_folder(const std::filesystem::path& dir, const ParamSet& params,
     io::write_text_file(dir / "run.toml", text);
 }
 
+void add_specimen_test_options(CLI::App* cmd, const std::string& command,
+                               const std::function<void(const SpecimenTestOptions&)>& run) {
+    auto o = std::make_shared<SpecimenTestOptions>();
+    cmd->add_option("case", o->case_path,
+                    "TOML case file (see 'dempnm print-defaults " + command + "')")
+        ->check(CLI::ExistingFile);
+    add_set_option(cmd, o->sets);
+    cmd->add_option("--specimen", o->specimen, "a 'dempnm prepare' run folder (required)");
+    cmd->add_option("--suction", o->suction,
+                    "matric suction [Pa]: the specimen is wetted at s (0: saturated, no capillary "
+                    "force); without it the test is dry");
+    cmd->add_option("--out", o->out, "run folder (required unless --check)");
+    cmd->add_option("--threads", o->threads, "OpenMP threads (0 = all cores)")
+        ->check(CLI::NonNegativeNumber);
+    cmd->add_flag("--quiet", o->quiet, "no progress line");
+    cmd->add_flag("--check", o->check, "validate the case and the specimen, run nothing");
+    cmd->callback([o, cmd, run] {
+        o->has_suction = cmd->count("--suction") > 0;
+        run(*o);
+    });
+}
+
+lab::SpecimenTestRun specimen_test_run(const SpecimenTestOptions& o) {
+    if (o.specimen.empty())
+        throw CLI::RequiredError("--specimen");
+    if (o.has_suction && !(std::isfinite(o.suction) && o.suction >= 0.0))
+        throw InputError("--suction " + std::to_string(o.suction) +
+                         ": expected a finite suction >= 0 Pa");
+    lab::SpecimenTestRun run;
+    run.specimen_dir = o.specimen;
+    run.quiet = o.quiet;
+    run.has_suction = o.has_suction;
+    run.suction = o.suction;
+    return run;
+}
+
+void start_specimen_test(const SpecimenTestOptions& o, const ParamSet& params,
+                         const std::string& command, lab::SpecimenTestRun& run) {
+    if (o.out.empty())
+        throw CLI::RequiredError("--out");
+    run.out_dir = o.out;
+    run.threads = use_threads(o.threads);
+    stop_on_signals();
+    run.case_toml = "# dempnm 0.1.0, command '" + command + "', " + std::to_string(run.threads) +
+                    " thread(s), --specimen " + o.specimen + "\n" + params.to_toml();
+}
+
 int use_threads(int requested) {
-    if (requested > 0) set_thread_count(requested);
+    if (requested > 0)
+        set_thread_count(requested);
     return thread_count();
 }
 

@@ -1,9 +1,11 @@
 #pragma once
 // Shared plumbing of the subcommands: case files, the run folder, thread count, summaries.
 #include "dempnm/core/parameters.hpp"
+#include "dempnm/lab/specimen_test.hpp"
 
 #include <CLI/CLI.hpp>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -25,6 +27,27 @@ void apply_sets(ParamSet& params, const std::vector<std::string>& sets);
 /// count, so that a run can be repeated exactly.
 void start_run_folder(const std::filesystem::path& dir, const ParamSet& params,
                       const std::string& command, int threads);
+
+/// The options of a test on a prepared specimen (triaxial, oedometer).
+struct SpecimenTestOptions {
+    std::string case_path, specimen, out;
+    std::vector<std::string> sets;
+    double suction = 0.0;
+    bool has_suction = false;
+    int threads = 0;
+    bool quiet = false, check = false;
+};
+/// Add the case file, --set, --specimen, --suction, --out, --threads, --quiet and --check of the
+/// test `command` to `cmd`; `run` is called with the parsed options.
+void add_specimen_test_options(CLI::App* cmd, const std::string& command,
+                               const std::function<void(const SpecimenTestOptions&)>& run);
+/// The run options of the test from `o` (specimen, quiet, suction); throws if --specimen is
+/// missing or --suction is given and not a finite value >= 0.
+lab::SpecimenTestRun specimen_test_run(const SpecimenTestOptions& o);
+/// After the test's checks (not with --check): require --out, set the threads, allow a clean stop
+/// on a signal, and record the resolved case `params` of `command` for run.toml.
+void start_specimen_test(const SpecimenTestOptions& o, const ParamSet& params,
+                         const std::string& command, lab::SpecimenTestRun& run);
 
 /// Set the OpenMP thread count (0 = all cores) and return the count in use.
 int use_threads(int requested);

@@ -24,6 +24,7 @@ void add_commands(CLI::App& app) {
     register_study(app);
     register_wet(app);
     register_triaxial(app);
+    register_oedometer(app);
     register_localisation(app);
 }
 

@@ -21,6 +21,7 @@ void register_swrc(CLI::App& app);
 void register_study(CLI::App& app);
 void register_wet(CLI::App& app);
 void register_triaxial(CLI::App& app);
+void register_oedometer(CLI::App& app);
 void register_localisation(CLI::App& app);
 
 /// Print the rows of a localisation analysis (cmd_localisation.cpp) as a table.

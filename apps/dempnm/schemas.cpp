@@ -3,6 +3,7 @@
 #include "dempnm/core/error.hpp"
 #include "dempnm/coupling/coupling_parameters.hpp"
 #include "dempnm/dem/dem_parameters.hpp"
+#include "dempnm/lab/oedometer.hpp"
 #include "dempnm/lab/specimen.hpp"
 #include "dempnm/lab/swrc.hpp"
 #include "dempnm/lab/triaxial.hpp"
@@ -11,7 +12,7 @@
 namespace dempnm::app {
 
 std::vector<std::string> case_commands() {
-    return {"run", "prepare", "swrc", "wet", "triaxial", "study"};
+    return {"run", "prepare", "swrc", "wet", "triaxial", "oedometer", "study"};
 }
 
 std::vector<ParamSpec> case_schema(const std::string& command) {
@@ -23,6 +24,8 @@ std::vector<ParamSpec> case_schema(const std::string& command) {
         return lab::swrc_schema();
     if (command == "triaxial")
         return join_schemas({lab::triaxial_schema(), coupling::coupling_schema()});
+    if (command == "oedometer")
+        return join_schemas({lab::oedometer_schema(), coupling::coupling_schema()});
     if (command == "wet")
         return join_schemas({lab::wetting_schema(), coupling::coupling_schema()});
     if (command == "study")

@@ -69,7 +69,7 @@ _dempnm.set_executable(_os.environ.get("DEMPNM_EXECUTABLE") or _dempnm.executabl
 
 
 def commands():
-    """The commands that read a case file (run, prepare, swrc, wet, triaxial, study)."""
+    """The commands that read a case file (run, prepare, swrc, wet, triaxial, oedometer, study)."""
     return list(_dempnm.case_commands())
 
 

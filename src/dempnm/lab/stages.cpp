@@ -9,6 +9,16 @@
 
 namespace dempnm::lab {
 
+void scale_contact_stiffness(dem::System& s, double factor) {
+    if (factor == 1.0)
+        return;
+    s.contact.youngs_modulus *= factor;
+    s.wall_contact.normal_stiffness *= factor;
+    for (Vec3& spring : s.pairs.shear)
+        spring *= factor;
+    s.list_valid = false;
+}
+
 void check_step_budget(const dem::System& s, std::int64_t max_steps, const std::string& stage,
                        const std::string& state) {
     if (s.step_count > max_steps)

@@ -18,6 +18,11 @@
 
 namespace dempnm::lab {
 
+/// Every contact stiffness (particle E, wall kn) and the stored shear springs (the same elastic
+/// displacement) times `factor` (the lab tests' stiffness_scale; nothing when it is 1): a
+/// following equilibrium stage brings the specimen to rest at its new, larger overlaps.
+void scale_contact_stiffness(dem::System& s, double factor);
+
 /// Throws NumericalError "<stage>: step limit <max_steps> reached (<state>)" when
 /// s.step_count > max_steps.
 void check_step_budget(const dem::System& s, std::int64_t max_steps, const std::string& stage,

@@ -12,6 +12,7 @@
 #include "dempnm/io/checkpoint.hpp"
 #include "dempnm/io/dem_output.hpp"
 #include "dempnm/lab/specimen_boundary.hpp"
+#include "dempnm/lab/specimen_test.hpp"
 #include "dempnm/lab/stages.hpp"
 
 #include <algorithm>
@@ -333,24 +334,6 @@ constexpr const char* state_name = "triaxial.state";
 constexpr const char* checkpoint_name = "triaxial.checkpoint";
 constexpr std::uint32_t state_version = 2;
 
-/// Mass-weighted median diameter [m].
-double d50_of(const dem::ParticleStore& ps) {
-    std::vector<std::pair<double, double>> dm;
-    double total = 0.0;
-    for (std::size_t k = 0; k < ps.size(); ++k) {
-        dm.emplace_back(2.0 * ps.radius[k], ps.mass[k]);
-        total += ps.mass[k];
-    }
-    std::sort(dm.begin(), dm.end());
-    double acc = 0.0;
-    for (const auto& [d, m] : dm) {
-        acc += m;
-        if (acc >= 0.5 * total)
-            return d;
-    }
-    return dm.empty() ? 0.0 : dm.back().first;
-}
-
 double fabric_anisotropy(const dem::System& s) {
     Mat3 phi = Mat3::Zero();
     std::size_t n = 0;
@@ -518,16 +501,7 @@ class Triaxial {
     /// triaxial.stiffness_scale: every contact stiffness (particle E, wall kn) and the stored
     /// shear springs (the same elastic displacement) times the factor; the consolidation then
     /// brings the specimen to rest at its new, larger overlaps.
-    void scale_stiffness() {
-        const double f = p_.stiffness_scale;
-        if (f == 1.0)
-            return;
-        s_.contact.youngs_modulus *= f;
-        s_.wall_contact.normal_stiffness *= f;
-        for (Vec3& spring : s_.pairs.shear)
-            spring *= f;
-        s_.list_valid = false;
-    }
+    void scale_stiffness() { scale_contact_stiffness(s_, p_.stiffness_scale); }
 
     void bind() {
         boundary_ =
@@ -548,18 +522,13 @@ class Triaxial {
         r.radial_stress = boundary_.lateral_stress(s_);
         r.deviator_stress = r.axial_stress - r.radial_stress;
         r.mean_stress = (r.axial_stress + 2.0 * r.radial_stress) / 3.0;
-        Mat3 lw = dem::love_weber_stress(s_, v);
-        if (membrane())
-            lw += membrane_.love_weber_moment() / v;
-        if (water_) {
-            lw -= water_->capillary_stress(s_, v);
-            const Mat3 cap = water_->water_stress(s_, v);
-            r.capillary_axial_stress = -cap(2, 2);
-            r.capillary_radial_stress = -0.5 * (cap(0, 0) + cap(1, 1));
-            r.degree_of_saturation = water_->degree_of_saturation();
-        }
-        r.contact_axial_stress = -lw(2, 2);
-        r.contact_radial_stress = -0.5 * (lw(0, 0) + lw(1, 1));
+        const Mat3 moment = membrane() ? membrane_.love_weber_moment() : Mat3::Zero();
+        const StressSplit split = split_stress(s_, v, water_, membrane() ? &moment : nullptr);
+        r.capillary_axial_stress = split.water_axial;
+        r.capillary_radial_stress = split.water_radial;
+        r.degree_of_saturation = split.degree_of_saturation;
+        r.contact_axial_stress = split.contact_axial;
+        r.contact_radial_stress = split.contact_radial;
         const auto cc = dem::count_contacts(s_);
         r.coordination = cc.coordination;
         r.mechanical_coordination = cc.mechanical_coordination;
@@ -1040,12 +1009,7 @@ class Triaxial {
 } // namespace
 
 void check_triaxial(const TriaxialParams& p, const TriaxialRun& run) {
-    const auto ckpt = run.specimen_dir / "specimen.checkpoint";
-    if (!std::filesystem::exists(ckpt))
-        throw InputError("--specimen " + run.specimen_dir.string() +
-                         ": no specimen.checkpoint (expected a 'dempnm prepare' run folder)");
-    dem::System s;
-    io::load_checkpoint(ckpt, s);
+    const dem::System s = read_prepared_specimen(run.specimen_dir);
     const SpecimenBoundary b = SpecimenBoundary::rigid(s);
     const bool box = p.lateral_boundary == "box";
     if (b.lateral() != LateralBoundary::mould && !box)
@@ -1060,16 +1024,14 @@ void check_triaxial(const TriaxialParams& p, const TriaxialRun& run) {
     if (box && run.has_suction)
         throw InputError("triaxial.lateral_boundary = \"box\" with --suction: the box test is dry "
                          "only (the water coupling needs a cylindrical specimen)");
-    double d_max = 0.0;
-    for (double r : s.particles.radius)
-        d_max = std::max(d_max, 2.0 * r);
     // The sheared specimen must stay at least 5 largest diameters high.
     const double h = b.height(s);
-    const double limit = 1.0 - 5.0 * d_max / h;
+    const double limit = largest_axial_strain(s);
     if (p.axial_strain_target > limit)
         throw InputError("triaxial.axial_strain_target = " + std::to_string(p.axial_strain_target) +
                          " is beyond what the specimen allows: its height " + std::to_string(h) +
-                         " m must stay above 5 largest diameters (" + std::to_string(5 * d_max) +
+                         " m must stay above 5 largest diameters (" +
+                         std::to_string((1.0 - limit) * h) +
                          " m), so the target must be <= " + std::to_string(limit));
 }
 

@@ -17,6 +17,7 @@
 #include "dempnm/coupling/membrane.hpp"
 #include "dempnm/dem/system.hpp"
 #include "dempnm/io/json.hpp"
+#include "dempnm/lab/specimen_test.hpp"
 
 #include <filesystem>
 #include <memory>
@@ -138,14 +139,7 @@ TriaxialFigures triaxial_figures(const std::vector<TriaxialRow>& rows, double cr
                                  double peak_window);
 
 /// What the command line gives besides the case file.
-struct TriaxialRun {
-    std::filesystem::path specimen_dir, out_dir;
-    int threads = 1;
-    bool quiet = false;
-    bool has_suction = false;
-    double suction = 0.0;
-    std::string case_toml; ///< the resolved case, written to run.toml
-};
+using TriaxialRun = SpecimenTestRun;
 
 /// Everything is validated (specimen checkpoint, parameters, the strain target against the
 /// specimen's height) before `out_dir` is created; an existing triaxial.checkpoint in `out_dir`

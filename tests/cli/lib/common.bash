@@ -116,6 +116,19 @@ kill_after_shear_checkpoint() {
     KILL_NOTE="no checkpoint along the shear appeared (first checkpoint step '${first}')"
 }
 
+# stop_with_sigterm LOG WHEN -- ARGS...: start dempnm ARGS in the background (output to LOG), send
+# it SIGTERM once the shell command WHEN succeeds, and wait. Sets STOP_RC (its exit status).
+stop_with_sigterm() {
+    local log=$1 when=$2
+    shift 3
+    "$DEMPNM" "$@" >"$log" 2>&1 &
+    local pid=$!
+    while kill -0 "$pid" 2>/dev/null && ! eval "$when"; do sleep 0.02; done
+    kill -TERM "$pid" 2>/dev/null
+    wait "$pid"
+    STOP_RC=$?
+}
+
 # finish: the exit status of the script.
 finish() {
     if [[ $FAILURES -ne 0 ]]; then

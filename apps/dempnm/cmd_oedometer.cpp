@@ -1,0 +1,55 @@
+// dempnm oedometer [case.toml] --specimen DIR [--suction S] --out DIR: one-dimensional (K0)
+// compression of a prepared specimen in its rigid mould (lab/oedometer.hpp), dry or at a suction.
+#include "case_util.hpp"
+#include "commands.hpp"
+#include "dempnm/coupling/coupling_parameters.hpp"
+#include "dempnm/io/atomic_file.hpp"
+#include "dempnm/lab/oedometer.hpp"
+#include "dempnm/lab/water_coupling.hpp"
+#include "dempnm/lab/wetting.hpp"
+#include "plot_util.hpp"
+
+#include <cstdio>
+#include <memory>
+
+namespace dempnm::app {
+namespace {
+
+void run_oedometer_command(const SpecimenTestOptions& o) {
+    const ParamSet params = load_case("oedometer", o.case_path, o.sets);
+    const lab::OedometerParams op = lab::oedometer_params(params);
+    lab::SpecimenTestRun run = specimen_test_run(o);
+    std::unique_ptr<lab::CapillaryWater> water;
+    if (o.has_suction) {
+        coupling::CouplingOptions co = coupling::coupling_options(params);
+        co.suction = o.suction;
+        co.lateral_pull_on_cylinder = true; // the rigid mould takes the water's pull
+        water = std::make_unique<lab::CapillaryWater>(
+            co, [](const dem::System& s) { return lab::mould_outline(s); });
+    }
+    lab::check_oedometer(op, run);
+    if (o.check) {
+        std::printf("oedometer: the case and the specimen are valid (--check: nothing run)\n");
+        return;
+    }
+    start_specimen_test(o, params, "oedometer", run);
+    const io::JsonObject j = lab::run_oedometer(op, run, water.get());
+    const auto plots = std::filesystem::path(o.out) / "plots";
+    io::ensure_directory(plots);
+    run_plot_script("plot_oedometer.py",
+                    {(std::filesystem::path(o.out) / "oedometer.csv").string(), plots.string()},
+                    o.quiet);
+    std::printf("%s\n", j.line().c_str());
+}
+
+} // namespace
+
+void register_oedometer(CLI::App& app) {
+    auto* cmd = app.add_subcommand(
+        "oedometer", "One-dimensional (K0) compression of a prepared specimen in its rigid mould "
+                     "(constant strain rate, optional unloading); rerun on the same --out to "
+                     "resume");
+    add_specimen_test_options(cmd, "oedometer", run_oedometer_command);
+}
+
+} // namespace dempnm::app
