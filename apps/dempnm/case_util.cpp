@@ -10,6 +10,7 @@
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <memory>
 
 namespace dempnm::app {
 namespace {
@@ -131,6 +132,44 @@ CLI::Validator whole_in(std::int64_t lo, std::int64_t hi) {
             return {};
         },
         "INT in " + range);
+}
+
+void add_specimen_test_options(CLI::App* cmd, const std::string& command,
+                               const std::function<void(const SpecimenTestOptions&)>& run) {
+    auto o = std::make_shared<SpecimenTestOptions>();
+    add_case_options(cmd, o->c, command);
+    add_run_options(cmd, o->c);
+    cmd->add_option("--specimen", o->specimen, "a 'dempnm prepare' run folder (required)");
+    cmd->add_option("--suction", o->suction,
+                    "matric suction [Pa]: the specimen is wetted at s (0: saturated, no capillary "
+                    "force); without it the test is dry");
+    cmd->callback([o, cmd, run] {
+        o->has_suction = cmd->count("--suction") > 0;
+        run(*o);
+    });
+}
+
+lab::SpecimenTestRun specimen_test_run(const SpecimenTestOptions& o) {
+    if (o.specimen.empty())
+        throw CLI::RequiredError("--specimen");
+    if (o.has_suction && !(std::isfinite(o.suction) && o.suction >= 0.0))
+        throw InputError("--suction " + std::to_string(o.suction) +
+                         ": expected a finite suction >= 0 Pa");
+    lab::SpecimenTestRun run;
+    run.specimen_dir = o.specimen;
+    run.quiet = o.c.quiet;
+    run.has_suction = o.has_suction;
+    run.suction = o.suction;
+    return run;
+}
+
+void start_specimen_test(const SpecimenTestOptions& o, const ParamSet& params,
+                         const std::string& command, lab::SpecimenTestRun& run) {
+    run.out_dir = required_out(o.c);
+    run.threads = use_threads(o.c.threads);
+    stop_on_signals();
+    run.case_toml = "# dempnm 0.1.0, command '" + command + "', " + std::to_string(run.threads) +
+                    " thread(s), --specimen " + o.specimen + "\n" + params.to_toml();
 }
 
 } // namespace dempnm::app

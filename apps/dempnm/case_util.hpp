@@ -3,9 +3,11 @@
 // number checks, signals. The work itself is in lab/ (each command calls one function there).
 #include "dempnm/core/parameters.hpp"
 #include "dempnm/lab/run_folder.hpp"
+#include "dempnm/lab/specimen_test.hpp"
 
 #include <CLI/CLI.hpp>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <string>
 #include <vector>
@@ -55,6 +57,26 @@ CLI::Validator finite_in(double lo = -std::numeric_limits<double>::max(),
 /// A count option's check: a whole number in [lo, hi], with the same kind of error.
 CLI::Validator whole_in(std::int64_t lo,
                         std::int64_t hi = std::numeric_limits<std::int64_t>::max());
+
+/// The options of a test on a prepared specimen (triaxial, oedometer): the case options, and
+/// --specimen and --suction.
+struct SpecimenTestOptions {
+    CaseOptions c;
+    std::string specimen;
+    double suction = 0.0;
+    bool has_suction = false;
+};
+/// Add the case options, --out, --quiet, --specimen and --suction of the test `command` to
+/// `cmd`; `run` is called with the parsed options.
+void add_specimen_test_options(CLI::App* cmd, const std::string& command,
+                               const std::function<void(const SpecimenTestOptions&)>& run);
+/// The run options of the test from `o` (specimen, quiet, suction); throws if --specimen is
+/// missing or --suction is given and not a finite value >= 0.
+lab::SpecimenTestRun specimen_test_run(const SpecimenTestOptions& o);
+/// After the test's checks (not with --check): require --out, set the threads, allow a clean stop
+/// on a signal, and record the resolved case `params` of `command` for run.toml.
+void start_specimen_test(const SpecimenTestOptions& o, const ParamSet& params,
+                         const std::string& command, lab::SpecimenTestRun& run);
 
 /// The commands that stop cleanly on request (prepare, wet, triaxial, study) call this before their
 /// work: where the process's main has allowed it (the CLI, not the Python module, which handles

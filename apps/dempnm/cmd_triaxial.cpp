@@ -17,24 +17,13 @@
 namespace dempnm::app {
 namespace {
 
-struct TriaxialOptions {
-    CaseOptions c;
-    std::string specimen;
-    double suction = 0.0;
-    bool has_suction = false;
-};
-
-void run_triaxial_command(const TriaxialOptions& o) {
+void run_triaxial_command(const SpecimenTestOptions& o) {
     ParamSet params = load_case("triaxial", o.c);
     lab::apply_triaxial_preset(params); // run.toml records the preset's values
     const lab::TriaxialParams tp = lab::triaxial_params(params);
-    if (o.specimen.empty())
-        throw CLI::RequiredError("--specimen");
+    lab::SpecimenTestRun run = specimen_test_run(o);
     std::unique_ptr<lab::CapillaryWater> water;
     if (o.has_suction) {
-        if (!(std::isfinite(o.suction) && o.suction >= 0.0))
-            throw InputError("--suction " + std::to_string(o.suction) +
-                             ": expected a finite suction >= 0 Pa");
         coupling::CouplingOptions co = coupling::coupling_options(params);
         co.suction = o.suction;
         const bool membrane = tp.lateral_boundary == "membrane";
@@ -42,21 +31,12 @@ void run_triaxial_command(const TriaxialOptions& o) {
         water = std::make_unique<lab::CapillaryWater>(
             co, [membrane](const dem::System& s) { return lab::mould_outline(s, membrane); });
     }
-    lab::TriaxialRun run;
-    run.specimen_dir = o.specimen;
-    run.quiet = o.c.quiet;
-    run.has_suction = o.has_suction;
-    run.suction = o.suction;
     lab::check_triaxial(tp, run);
     if (o.c.check) {
         std::printf("triaxial: the case and the specimen are valid (--check: nothing run)\n");
         return;
     }
-    run.out_dir = required_out(o.c);
-    run.threads = use_threads(o.c.threads);
-    stop_on_signals();
-    run.case_toml = "# dempnm 0.1.0, command 'triaxial', " + std::to_string(run.threads) +
-                    " thread(s), --specimen " + o.specimen + "\n" + params.to_toml();
+    start_specimen_test(o, params, "triaxial", run);
     const io::JsonObject j = lab::run_triaxial(tp, run, water.get());
     const auto out = std::filesystem::path(o.c.out);
     io::ensure_directory(out / "plots");
@@ -76,20 +56,10 @@ void run_triaxial_command(const TriaxialOptions& o) {
 } // namespace
 
 void register_triaxial(CLI::App& app) {
-    auto o = std::make_shared<TriaxialOptions>();
     auto* cmd = app.add_subcommand(
         "triaxial", "Drained triaxial compression of a prepared specimen (membrane or rigid "
                     "cylinder, constant strain rate); rerun on the same --out to resume");
-    add_case_options(cmd, o->c, "triaxial");
-    add_run_options(cmd, o->c);
-    cmd->add_option("--specimen", o->specimen, "a 'dempnm prepare' run folder (required)");
-    cmd->add_option("--suction", o->suction,
-                    "matric suction [Pa]: the specimen is wetted at s (0: saturated, no capillary "
-                    "force); without it the test is dry");
-    cmd->callback([o, cmd] {
-        o->has_suction = cmd->count("--suction") > 0;
-        run_triaxial_command(*o);
-    });
+    add_specimen_test_options(cmd, "triaxial", run_triaxial_command);
 }
 
 } // namespace dempnm::app

@@ -1,7 +1,9 @@
 // The case-file schema of each command, assembled from the schemas of the layers it uses.
 #include "commands.hpp"
 #include "dempnm/core/error.hpp"
+#include "dempnm/coupling/coupling_parameters.hpp"
 #include "dempnm/lab/localisation.hpp"
+#include "dempnm/lab/oedometer.hpp"
 #include "dempnm/lab/prepare_run.hpp"
 #include "dempnm/lab/study/pipeline.hpp"
 #include "dempnm/lab/swrc.hpp"
@@ -10,7 +12,7 @@
 namespace dempnm::app {
 
 std::vector<std::string> case_commands() {
-    return {"run", "prepare", "swrc", "wet", "triaxial", "study", "localisation"};
+    return {"run", "prepare", "swrc", "wet", "triaxial", "oedometer", "study", "localisation"};
 }
 
 std::vector<ParamSpec> case_schema(const std::string& command) {
@@ -22,6 +24,8 @@ std::vector<ParamSpec> case_schema(const std::string& command) {
         return lab::swrc_schema();
     if (command == "triaxial")
         return lab::triaxial_case_schema();
+    if (command == "oedometer")
+        return join_schemas({lab::oedometer_schema(), coupling::coupling_schema()});
     if (command == "wet")
         return lab::wet_schema();
     if (command == "study")
