@@ -73,10 +73,13 @@ for f in summary.json report.html timings.json run.toml swrc/swrc.csv swrc/summa
     tables/capillary_sensitivity.csv tables/capillary_sensitivity_curves.csv; do
     [[ -s A/$f ]] || fail "study: no $f"
 done
-# The sensitivity: the case and 8 variants, each on the whole grid (21 points + the tests' 40 kPa).
-[[ $(wc -l <A/tables/capillary_sensitivity.csv) -eq 10 ]] || fail "capillary_sensitivity.csv: not 9 variants"
-[[ $(wc -l <A/tables/capillary_sensitivity_curves.csv) -eq $((1 + 9 * 21)) ]] ||
-    fail "capillary_sensitivity_curves.csv: not 9 x 21 points"
+# The sensitivity: the case and 9 variants (the other water-force model among them), each on the
+# whole grid (21 points + the tests' 40 kPa).
+[[ $(wc -l <A/tables/capillary_sensitivity.csv) -eq 11 ]] || fail "capillary_sensitivity.csv: not 10 variants"
+grep -q '^model pore_pressure,' A/tables/capillary_sensitivity.csv ||
+    fail "capillary_sensitivity.csv: no pore-pressure row"
+[[ $(wc -l <A/tables/capillary_sensitivity_curves.csv) -eq $((1 + 10 * 21)) ]] ||
+    fail "capillary_sensitivity_curves.csv: not 10 x 21 points"
 grep -q '"capillary_estimate"' A/summary.json || fail "summary.json has no capillary_estimate"
 grep -q 'Which of the model' A/report.html || fail "report.html has no sensitivity section"
 for fig in fig1_swrc fig2_deviator_stress fig3_volumetric_strain strength_suction \

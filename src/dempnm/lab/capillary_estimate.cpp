@@ -36,8 +36,14 @@ std::vector<CapillaryPoint> estimate_capillary_stress(const dem::System& specime
         const WaterMeasures m = measure_water(sys, water, 0.0);
         p.degree_of_saturation = m.degree_of_saturation;
         p.mean_beta = m.mean_beta;
-        p.radial_stress = -m.radial_capillary_stress;
-        p.mean_stress = -m.capillary_stress.trace() / 3.0;
+        // The water's stress on the skeleton: the capillary pair forces, and in the pore-
+        // pressure model the fluid forces and the walls' pull (chi_check, tension positive).
+        p.radial_stress = m.chi_check * s;
+        const Mat3 water_stress =
+            options.model == coupling::WaterModel::pore_pressure
+                ? Mat3(m.fluid_stress + m.capillary_stress)
+                : m.capillary_stress;
+        p.mean_stress = -water_stress.trace() / 3.0;
         p.chi = p.radial_stress / s;
         out.push_back(p);
     }
@@ -69,6 +75,26 @@ std::vector<CouplingVariant> coupling_variants(const coupling::CouplingOptions& 
     v.description = base.trapping ? "no trapping: every water cluster can drain (D12)"
                                   : "trapping of water clusters cut off from the outlet (D12)";
     out.push_back(v);
+    // The other water-force model (D16): its χ at rest next to the case's, for the same network
+    // and drainage (the pore pressure takes no gap reach, and the β rule and throat radius are
+    // the interfacial area's).
+    v = CouplingVariant{"", "", base};
+    if (base.model == coupling::WaterModel::pore_pressure) {
+        v.options.model = coupling::WaterModel::interfacial_area;
+        v.options.pendular_bridges = false;
+        v.name = "model interfacial_area";
+        v.description = "the paper's force s pi r_min^2 beta on touching pairs (D16)";
+    } else {
+        v.options.model = coupling::WaterModel::pore_pressure;
+        v.options.gap_fraction = 0.0;
+        v.options.pendular_bridges = true; // coupling.pendular_bridges = auto
+        v.name = "model pore_pressure";
+        v.description = "pore pressure and menisci on the triangulation with pendular bridges (D16)";
+    }
+    out.push_back(v);
+    // The gap reach, the β rule and the throat radius belong to the interfacial-area force.
+    if (base.model == coupling::WaterModel::pore_pressure)
+        return out;
     v = CouplingVariant{"", "", base};
     v.options.gap_fraction = base.gap_fraction > 0.0 ? 0.0 : 0.1;
     v.name = base.gap_fraction > 0.0 ? "gap fraction 0" : "gap fraction 0.1";

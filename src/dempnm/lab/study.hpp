@@ -54,6 +54,9 @@ struct StudyTest {
     /// The shear settings the test ran with (summary.json: preset, shear_local_damping,
     /// damping_reference); "unknown" / NaN in a summary that predates them.
     std::string preset = "unknown", damping_reference = "unknown";
+    /// The water-force model of a wet test (summary.json: water.model); empty for a dry test or
+    /// a summary that predates it.
+    std::string water_model;
     double shear_local_damping = 0.0;
     /// consolidation.equilibrium_reached of the test (false: its consolidation stopped at the
     /// step cap, so its χ at consolidation is not an equilibrium value; true when not given).

@@ -62,7 +62,8 @@ io::JsonObject bridges_json(const coupling::CapillaryCoupling& water) {
 
 void CapillaryWater::report(io::JsonObject& into) const {
     const auto& f = water_.figures();
-    into.add("mean_beta", f.mean_beta)
+    into.add("model", coupling::to_string(water_.options().model))
+        .add("mean_beta", f.mean_beta)
         .add("axial_fluid_residual_N", f.axial_fluid_residual)
         .add("network", network_json(f))
         .add("pendular_bridges", bridges_json(water_));

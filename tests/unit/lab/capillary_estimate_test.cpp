@@ -33,12 +33,23 @@ std::vector<CapillaryPoint> curve(const std::vector<double>& s, const std::vecto
 TEST(CapillaryEstimate, EachVariantChangesOneChoiceOfTheCase) {
     coupling::CouplingOptions base;
     const auto v = coupling_variants(base);
-    ASSERT_EQ(v.size(), 9u) << "case + entry pressure + trapping + gap + 3 beta rules + 2 radii";
+    ASSERT_EQ(v.size(), 10u)
+        << "case + entry pressure + trapping + the other model + gap + 3 beta rules + 2 radii";
     EXPECT_EQ(v.front().name, "case");
     EXPECT_EQ(differences(v.front().options, base), 0);
+    // The other water-force model (its bridges with it): the same network choices.
+    EXPECT_EQ(v[3].name, "model pore_pressure");
+    EXPECT_EQ(v[3].options.model, coupling::WaterModel::pore_pressure);
+    EXPECT_TRUE(v[3].options.pendular_bridges);
+    EXPECT_EQ(differences(v[3].options, base), 0);
     std::set<std::string> names;
     for (std::size_t k = 1; k < v.size(); ++k) {
-        EXPECT_EQ(differences(v[k].options, base), 1) << v[k].name;
+        if (k != 3) {
+            EXPECT_EQ(differences(v[k].options, base), 1) << v[k].name;
+        }
+        EXPECT_EQ(v[k].options.model, k == 3 ? coupling::WaterModel::pore_pressure
+                                             : coupling::WaterModel::interfacial_area)
+            << v[k].name;
         EXPECT_EQ(v[k].name.find(','), std::string::npos);
         EXPECT_EQ(v[k].description.find(','), std::string::npos);
         names.insert(v[k].name);
@@ -49,10 +60,18 @@ TEST(CapillaryEstimate, EachVariantChangesOneChoiceOfTheCase) {
     base.gap_fraction = 0.2;
     const auto w = coupling_variants(base);
     EXPECT_EQ(w[2].name, "trapping on");
-    EXPECT_EQ(w[3].name, "gap fraction 0");
-    EXPECT_EQ(w[3].options.gap_fraction, 0.0);
+    EXPECT_EQ(w[3].options.gap_fraction, 0.0) << "the pore pressure takes no gap reach";
+    EXPECT_EQ(w[4].name, "gap fraction 0");
+    EXPECT_EQ(w[4].options.gap_fraction, 0.0);
     for (const auto& x : w)
         EXPECT_NE(x.name, "beta rule edge") << "the case's own rule is not a variant";
+    // A pore-pressure case: the choices that change its forces, and the paper's model.
+    coupling::CouplingOptions pp;
+    pp.model = coupling::WaterModel::pore_pressure;
+    const auto q = coupling_variants(pp);
+    ASSERT_EQ(q.size(), 4u) << "case + entry pressure + trapping + the other model";
+    EXPECT_EQ(q[3].name, "model interfacial_area");
+    EXPECT_EQ(q[3].options.model, coupling::WaterModel::interfacial_area);
 }
 
 TEST(CapillaryEstimate, CurveFiguresFindTheFirstAndTheLargestMaximum) {

@@ -111,6 +111,9 @@ ShearSettings shear_settings(const std::vector<StudyTest>& tests) {
                           : "mixed";
         s.alpha =
             &t == &tests.front() || s.alpha == t.shear_local_damping ? t.shear_local_damping : nan;
+        if (!t.water_model.empty())
+            s.water_model =
+                s.water_model == "none" || s.water_model == t.water_model ? t.water_model : "mixed";
     }
     return s;
 }
@@ -187,6 +190,7 @@ std::string summary_json(const std::vector<StudyTest>& tests, const StudyAnalysi
         .add("triaxial_preset", shear.preset.empty() ? "none" : shear.preset)
         .add("shear_local_damping", shear.alpha)
         .add("damping_reference", shear.reference.empty() ? "none" : shear.reference)
+        .add("water_model", shear.water_model)
         .add("triaxial_stand_in", c.stand_in)
         .add("specimen", c.specimen_dir)
         .add("net_confining_stress_Pa", a.net_confining_stress)

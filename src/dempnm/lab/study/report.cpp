@@ -38,7 +38,13 @@ std::string head_html(const StudyAnalysis& a, const StudyContext& c, const Shear
     h += s.reference == "affine" ? "relative to the affine deformation field"
          : s.reference == "rest" ? "itself (as in PFC)"
                                  : html_escape(s.reference);
-    h += ". Local damping adds a rate-dependent strength (docs/architecture.md).</p>\n";
+    h += ". Local damping adds a rate-dependent strength (docs/architecture.md).</p>\n<p>Water "
+         "forces: <b>";
+    h += html_escape(s.water_model);
+    h += "</b> (coupling.model: pore_pressure = the cell pressures and menisci on the pore "
+         "network with pendular bridges, which obey Terzaghi at saturation; interfacial_area = "
+         "the paper's s &pi; r<sub>min</sub>&sup2; &beta; on touching pairs; docs/coupling.md). "
+         "The table of the model's choices below gives the other model's &chi; at rest.</p>\n";
     if (!c.stand_in.empty())
         h += "<p class=no>The tests of this study were run by a stand-in for dempnm triaxial (" +
              html_escape(c.stand_in) +

@@ -43,6 +43,7 @@ std::vector<ParamSpec> study_schema() {
 /// wall layer being a larger part of it), 6 suctions (0–60 kPa), 3 % axial strain (critical state
 /// over the last 1 %), consolidation to an unbalanced-force ratio of 1e-2 instead of 5e-3. The
 /// shear rate is the paper-grade I = 1e-3: at I = 5e-3 q was 1.9 × higher (measured, issue 11).
+/// The water forces: the pore-pressure model (the study's own default is the paper's).
 std::vector<ParamSpec> run_schema() {
     std::vector<ParamSpec> out = study_schema();
     for (auto& spec : out) {
@@ -64,6 +65,12 @@ std::vector<ParamSpec> run_schema() {
             spec.default_number = 1e-2;
         else if (spec.key == "triaxial.consolidation_max_steps")
             spec.default_number = 150000; // a bound on a slow stage (reported if reached)
+        else if (spec.key == "coupling.model")
+            // The demonstration runs the consistent model (Terzaghi at saturation: chi 0.99 at
+            // 10 kPa; docs/coupling.md); the paper's recipe is
+            // --set coupling.model=interfacial_area, and the report's table of the model's
+            // choices puts the other model's chi at rest beside it.
+            spec.default_text = "pore_pressure";
     }
     return out;
 }

@@ -30,12 +30,13 @@ std::string sensitivity_rows(const std::vector<SensitivityCurve>& curves) {
 std::string sensitivity_html(const std::vector<SensitivityCurve>& curves,
                              const std::vector<StudyTest>& tests, const StudyAnalysis& a) {
     std::string h =
-        "<h2>Which of the model's choices sets the strength–suction curve</h2>\n<p>Under "
-        "F<sub>cap</sub> = s π r<sub>min</sub>² β the capillary forces add an isotropic "
-        "compression σ<sub>cap,r</sub> to the skeleton. Estimated on the study's specimen at rest "
-        "(the pore network drained to s, the forces summed over the contacts; no DEM run), for the "
-        "case and for each of the choices the paper leaves open changed one at a time "
-        "(model-brief §8):</p>\n<table><tr><th>variant</th><th>what changes</th><th>first "
+        "<h2>Which of the model's choices sets the strength–suction curve</h2>\n<p>The water "
+        "forces add an isotropic compression σ<sub>cap,r</sub> to the skeleton (under "
+        "F<sub>cap</sub> = s π r<sub>min</sub>² β the capillary forces at the contacts; under the "
+        "pore pressure the cells' pressures, the menisci and the walls' pull). Estimated on the "
+        "study's specimen at rest (the pore network drained to s, the forces summed; no DEM run), "
+        "for the case and for each of the choices the paper leaves open changed one at a time "
+        "(model-brief §8), the other water-force model among them:</p>\n<table><tr><th>variant</th><th>what changes</th><th>first "
         "maximum: s [kPa]</th><th>σ<sub>cap,r</sub> [kPa]</th><th>S<sub>r</sub></th><th>largest "
         "over the range: s [kPa]</th><th>σ<sub>cap,r</sub> [kPa]</th><th>χ = "
         "σ<sub>cap,r</sub>/s near saturation (s)</th></tr>\n";

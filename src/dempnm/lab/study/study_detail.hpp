@@ -47,6 +47,8 @@ std::string sensitivity_html(const std::vector<SensitivityCurve>& curves,
 struct ShearSettings {
     std::string preset, reference;
     double alpha = nan;
+    /// The wet tests' water-force model (coupling.model), "mixed", or "none" (no wet test).
+    std::string water_model = "none";
 };
 
 /// report.html: the verdicts, the figures, the tests, the specimen and the case.

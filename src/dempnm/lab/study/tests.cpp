@@ -160,6 +160,8 @@ StudyTest read_test(const std::filesystem::path& dir, double suction, const std:
         if (const io::JsonValue* v = j.find(key); v && v->type == io::JsonValue::Type::string)
             *into = v->text;
     t.shear_local_damping = j.number_at("shear_local_damping");
+    if (const io::JsonValue* v = j.find("water.model"); v && v->type == io::JsonValue::Type::string)
+        t.water_model = v->text;
     if (const io::JsonValue* eq = j.find("consolidation.equilibrium_reached")) {
         if (eq->type != io::JsonValue::Type::boolean)
             throw InputError(file.string() +
