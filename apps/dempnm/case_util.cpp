@@ -3,7 +3,9 @@
 #include "commands.hpp"
 #include "dempnm/core/error.hpp"
 #include "dempnm/core/interrupt.hpp"
+#include "dempnm/coupling/coupling_parameters.hpp"
 #include "dempnm/io/config.hpp"
+#include "dempnm/lab/wetting.hpp"
 
 #include <cerrno>
 #include <cmath>
@@ -161,6 +163,17 @@ lab::SpecimenTestRun specimen_test_run(const SpecimenTestOptions& o) {
     run.has_suction = o.has_suction;
     run.suction = o.suction;
     return run;
+}
+
+std::unique_ptr<lab::CapillaryWater>
+specimen_test_water(const ParamSet& params, const SpecimenTestOptions& o, bool membrane) {
+    if (!o.has_suction)
+        return nullptr;
+    coupling::CouplingOptions co = coupling::coupling_options(params);
+    co.suction = o.suction;
+    co.lateral_pull_on_cylinder = !membrane; // else the membrane takes the pull (pore pressure)
+    return std::make_unique<lab::CapillaryWater>(
+        co, [membrane](const dem::System& s) { return lab::mould_outline(s, membrane); });
 }
 
 void start_specimen_test(const SpecimenTestOptions& o, const ParamSet& params,

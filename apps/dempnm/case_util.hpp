@@ -4,11 +4,13 @@
 #include "dempnm/core/parameters.hpp"
 #include "dempnm/lab/run_folder.hpp"
 #include "dempnm/lab/specimen_test.hpp"
+#include "dempnm/lab/water_coupling.hpp"
 
 #include <CLI/CLI.hpp>
 #include <cstdint>
 #include <functional>
 #include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -73,6 +75,10 @@ void add_specimen_test_options(CLI::App* cmd, const std::string& command,
 /// The run options of the test from `o` (specimen, quiet, suction); throws if --specimen is
 /// missing or --suction is given and not a finite value >= 0.
 lab::SpecimenTestRun specimen_test_run(const SpecimenTestOptions& o);
+/// The water coupling of a wet test (--suction given; nullptr for a dry one) from the case's
+/// coupling keys: the membrane (`membrane`) or else the rigid mould takes the water's lateral pull.
+std::unique_ptr<lab::CapillaryWater>
+specimen_test_water(const ParamSet& params, const SpecimenTestOptions& o, bool membrane);
 /// After the test's checks (not with --check): require --out, set the threads, allow a clean stop
 /// on a signal, and record the resolved case `params` of `command` for run.toml.
 void start_specimen_test(const SpecimenTestOptions& o, const ParamSet& params,

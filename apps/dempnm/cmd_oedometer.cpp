@@ -19,14 +19,7 @@ void run_oedometer_command(const SpecimenTestOptions& o) {
     const ParamSet params = load_case("oedometer", o.c);
     const lab::OedometerParams op = lab::oedometer_params(params);
     lab::SpecimenTestRun run = specimen_test_run(o);
-    std::unique_ptr<lab::CapillaryWater> water;
-    if (o.has_suction) {
-        coupling::CouplingOptions co = coupling::coupling_options(params);
-        co.suction = o.suction;
-        co.lateral_pull_on_cylinder = true; // the rigid mould takes the water's pull
-        water = std::make_unique<lab::CapillaryWater>(
-            co, [](const dem::System& s) { return lab::mould_outline(s); });
-    }
+    const auto water = specimen_test_water(params, o, false); // the rigid mould takes the pull
     lab::check_oedometer(op, run);
     if (o.c.check) {
         std::printf("oedometer: the case and the specimen are valid (--check: nothing run)\n");

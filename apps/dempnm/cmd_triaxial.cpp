@@ -22,15 +22,7 @@ void run_triaxial_command(const SpecimenTestOptions& o) {
     lab::apply_triaxial_preset(params); // run.toml records the preset's values
     const lab::TriaxialParams tp = lab::triaxial_params(params);
     lab::SpecimenTestRun run = specimen_test_run(o);
-    std::unique_ptr<lab::CapillaryWater> water;
-    if (o.has_suction) {
-        coupling::CouplingOptions co = coupling::coupling_options(params);
-        co.suction = o.suction;
-        const bool membrane = tp.lateral_boundary == "membrane";
-        co.lateral_pull_on_cylinder = !membrane; // else the membrane takes the pull (pore pressure)
-        water = std::make_unique<lab::CapillaryWater>(
-            co, [membrane](const dem::System& s) { return lab::mould_outline(s, membrane); });
-    }
+    const auto water = specimen_test_water(params, o, tp.lateral_boundary == "membrane");
     lab::check_triaxial(tp, run);
     if (o.c.check) {
         std::printf("triaxial: the case and the specimen are valid (--check: nothing run)\n");

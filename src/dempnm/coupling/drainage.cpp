@@ -95,7 +95,7 @@ std::size_t carry_pore_states(const pnm::PoreNetwork& from, std::span<const pnm:
         if (is_matched[p])
             continue;
         int water = 0, air = 0;
-        double water_drained = 0.0;
+        double air_drained = 0.0;
         for (Index t : to.pore_throats[p]) {
             if (t < 0)
                 continue;
@@ -107,8 +107,8 @@ std::size_t carry_pore_states(const pnm::PoreNetwork& from, std::span<const pnm:
                 ++water;
             } else {
                 ++air;
-                water_drained =
-                    std::max(water_drained, carried_drained.empty() ? 0.0 : carried_drained[q]);
+                air_drained =
+                    std::max(air_drained, carried_drained.empty() ? 0.0 : carried_drained[q]);
             }
         }
         if (water > air)
@@ -116,7 +116,7 @@ std::size_t carry_pore_states(const pnm::PoreNetwork& from, std::span<const pnm:
         else if (air > water) {
             carried[p] = pnm::PoreState::air;
             if (!carried_drained.empty())
-                carried_drained[p] = water_drained;
+                carried_drained[p] = air_drained;
         }
     }
     return matched;

@@ -373,26 +373,27 @@ void Membrane::compute_forces(const dem::ParticleStore& ps) {
     const double p = force_pressure_ * scale_;
     const bool gradient = fluid_gradient_[0] != 0.0 || fluid_gradient_[1] != 0.0;
     const double ax = s_->cylinders.at(0).cx, ay = s_->cylinders.at(0).cy;
-    // The water's pull varies over the mantle as T + g · (x − a) (balance_fluid_resultant): the
-    // facet's pressure at its centroid.
-    const auto facet_pressure = [&](const Vec3& centroid) {
-        return gradient ? p + scale_ * (fluid_gradient_[0] * (centroid.x() - ax) +
-                                        fluid_gradient_[1] * (centroid.y() - ay))
-                        : p;
+    // With water at partial saturation the pull varies over the mantle as T + g · (x − a)
+    // (balance_fluid_resultant): the facet's pressure at its centroid (only then computed).
+    const auto gradient_pressure = [&](const Vec3& centroid) {
+        return scale_ * (fluid_gradient_[0] * (centroid.x() - ax) +
+                         fluid_gradient_[1] * (centroid.y() - ay));
     };
     std::fill(vertex_force_.begin(), vertex_force_.end(), Vec3::Zero());
     for (const Resolved& r : resolved_) {
         const Vec3 a = at(r, 0), b = at(r, 1), c = at(r, 2);
         // Vector area: triangle ½ (b − a) × (c − a), quad (a, b, c, d) ½ (c − a) × (d − b).
         if (r.n == 3) {
-            const double tri = -facet_pressure((a + b + c) / 3.0) / 6.0; // ½ of the cross
-            const Vec3 share = tri * (b - a).cross(c - a);               // over 3 corners
+            const double pk = gradient ? p + gradient_pressure((a + b + c) / 3.0) : p;
+            const double tri = -pk / 6.0; // ½ of the cross product, over 3 corners
+            const Vec3 share = tri * (b - a).cross(c - a);
             vertex_force_[r.vertex[0]] += share;
             vertex_force_[r.vertex[1]] += share;
             vertex_force_[r.vertex[2]] += share;
         } else {
             const Vec3 d = at(r, 3);
-            const double quad = -facet_pressure(0.25 * (a + b + c + d)) / 4.0; // over 2 corners
+            const double pk = gradient ? p + gradient_pressure(0.25 * (a + b + c + d)) : p;
+            const double quad = -pk / 4.0; // ½ of the cross product, over 2 corners
             const Vec3 share = quad * (c - a).cross(d - b);
             vertex_force_[r.vertex[0]] += share;
             vertex_force_[r.vertex[1]] += share;
@@ -417,26 +418,14 @@ void Membrane::balance_fluid_resultant() {
     // over the facets' vector areas A_k and centroids c_k (≈ V·I across the axis for a closed
     // round membrane, by the divergence theorem): M g = F cancels the particles' resultant F.
     remap(ps);
-    const double z_platen[2] = {s_->planes[bottom_].point.z(), s_->planes[top_].point.z()};
-    const auto at = [&](const Resolved& r, int c) {
-        Vec3 q = ps.position[r.particle[c]];
-        if (r.platen[c] >= 0)
-            q.z() = z_platen[r.platen[c]];
-        return q;
-    };
     const double ax = s_->cylinders.at(0).cx, ay = s_->cylinders.at(0).cy;
     double m[2][2] = {{0.0, 0.0}, {0.0, 0.0}};
-    for (const Resolved& r : resolved_) {
-        const Vec3 a = at(r, 0), b = at(r, 1), c = at(r, 2);
-        Vec3 area, centroid;
-        if (r.n == 3) {
-            area = 0.5 * (b - a).cross(c - a);
-            centroid = (a + b + c) / 3.0;
-        } else {
-            const Vec3 d = at(r, 3);
-            area = 0.5 * (c - a).cross(d - b);
-            centroid = 0.25 * (a + b + c + d);
-        }
+    for (const Facet& f : facets_) {
+        const Vec3 area = facet_area_vector(f, ps);
+        Vec3 centroid = Vec3::Zero();
+        for (int c = 0; c < f.n; ++c)
+            centroid += corner(f.corner[c], ps);
+        centroid /= static_cast<double>(f.n);
         const double dx = centroid.x() - ax, dy = centroid.y() - ay;
         m[0][0] += scale_ * area.x() * dx;
         m[0][1] += scale_ * area.x() * dy;
