@@ -3,6 +3,7 @@
 // particle_steps_per_second.
 #include "case_util.hpp"
 #include "commands.hpp"
+#include "dempnm/core/error.hpp"
 #include "dempnm/dem/dem_parameters.hpp"
 #include "dempnm/lab/bench.hpp"
 
@@ -19,9 +20,17 @@ void register_bench_dem(CLI::App& bench) {
     auto o = std::make_shared<Options>();
     auto& b = o->b;
     auto* cmd = bench.add_subcommand("dem", "DEM step throughput (particle-steps per second)");
-    cmd->add_option("--packing", b.packing, "packing CSV (x,y,z,r); default: generate one")
-        ->check(CLI::ExistingFile);
-    cmd->add_option("--box", b.box, "walls xmin,ymin,zmin,xmax,ymax,zmax (default: bounding box)");
+    auto* packing =
+        cmd->add_option("--packing", b.packing, "packing CSV (x,y,z,r); default: generate one")
+            ->check(CLI::ExistingFile);
+    auto* specimen =
+        cmd->add_option("--specimen", b.specimen,
+                        "a 'dempnm prepare' run folder: time its specimen as it is (mould, "
+                        "platens, contacts and parameters), the state the lab tests start from")
+            ->check(CLI::ExistingDirectory)
+            ->excludes(packing);
+    cmd->add_option("--box", b.box, "walls xmin,ymin,zmin,xmax,ymax,zmax (default: bounding box)")
+        ->excludes(specimen);
     cmd->add_option("--steps", b.steps, "timed steps")->check(whole_in(1))->capture_default_str();
     cmd->add_option("--threads", b.threads, "OpenMP threads (0 = all cores)")
         ->check(whole_in(0, 4096));
@@ -32,12 +41,14 @@ void register_bench_dem(CLI::App& bench) {
     cmd->add_option("--seed", b.seed, "seed of the generated packing")
         ->check(whole_in(0))
         ->capture_default_str();
-    cmd->add_option("--write-packing", b.write_packing, "also write the packing used to this CSV");
+    cmd->add_option("--write-packing", b.write_packing, "also write the packing used to this CSV")
+        ->excludes(specimen);
     cmd->add_option("--squeeze", b.squeeze,
                     "move the walls in by this fraction of the box size (holds the packing "
                     "compressed)")
         ->check(finite_in(0.0, 0.1))
-        ->capture_default_str();
+        ->capture_default_str()
+        ->excludes(specimen);
     cmd->add_option("--warmup", b.warmup, "untimed steps before the timed ones")
         ->check(whole_in(0))
         ->capture_default_str();
@@ -70,6 +81,10 @@ void register_bench_dem(CLI::App& bench) {
                   "also time the phases of a step (neighbours, contacts, integrate)");
     add_set_option(cmd, o->sets); // the DEM parameters of the timed run (contact.*, particle.*)
     cmd->callback([o] {
+        if (!o->b.specimen.empty() && !o->sets.empty())
+            throw InputError("--set: the DEM parameters of --specimen " + o->b.specimen +
+                             " are its own; found " + std::to_string(o->sets.size()) +
+                             " --set override(s), expected none");
         ParamSet params(dem::dem_schema());
         apply_sets(params, o->sets);
         std::printf("%s\n", lab::bench_dem(o->b, params).c_str());

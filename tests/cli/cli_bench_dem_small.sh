@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # `dempnm bench dem` on a tiny packing: one JSON line with the fields the issue asks for (and the
 # phase split with --phases), the walls squeezed in, the same result on 1 and 2 threads; a bad
-# --squeeze is refused. Keeps the benchmark from rotting; timings are not checked.
+# --squeeze is refused; --specimen times a prepared specimen as it is (its particles and contacts)
+# and refuses what would change it. Keeps the benchmark from rotting; timings are not checked.
 source "$(dirname "$0")/lib/common.bash" "$@"
 
 cd "$WORK" || exit 1
@@ -30,5 +31,26 @@ done
     fail "bench dem: the squeezed tiny packing has no contacts"
 
 expect_error "bench dem --squeeze 0.5" "--squeeze" -- bench dem --packing tiny.csv --squeeze 0.5
+
+# --specimen: the prepared specimen's own particles, with its contacts.
+printf '[compression]\ntarget_void_ratio = 0.0\n' >dense.toml
+run prepare dense.toml --particles 100 --out spec --quiet --threads 1
+[[ $RC -eq 0 ]] || fail "prepare: exit $RC"$'\n'"$OUT"
+for t in 1 2; do
+    run bench dem --specimen spec --steps 40 --warmup 20 --threads $t
+    if [[ $RC -ne 0 ]]; then
+        fail "bench dem --specimen --threads $t: exit $RC"$'\n'"$OUT"
+        continue
+    fi
+    [[ $(field particles) == 100 ]] || fail "bench dem --specimen: particles $(field particles), expected 100"
+    [[ $(field specimen) == spec ]] || fail "bench dem --specimen: specimen '$(field specimen)', expected 'spec'"
+    s[$t]=$(field contacts_per_particle)
+done
+[[ ${s[1]:-a} == "${s[2]:-b}" ]] || fail "bench dem --specimen: contacts per particle ${s[1]:-?} (1 thread) vs ${s[2]:-?} (2)"
+/usr/bin/python3 -c "import sys; sys.exit(0 if float('${s[1]:-0}') > 1 else 1)" ||
+    fail "bench dem --specimen: the specimen at 80 kPa has ${s[1]:-?} contacts per particle, expected > 1"
+expect_error "bench dem --specimen --set" "--set" "its own" -- bench dem --specimen spec --set contact.friction=0.3
+expect_error "bench dem --specimen --squeeze" "--squeeze" -- bench dem --specimen spec --squeeze 0.01
+expect_error "bench dem --specimen without a checkpoint" "specimen.checkpoint" -- bench dem --specimen .
 
 finish

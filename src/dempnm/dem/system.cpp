@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <omp.h>
 #include <string_view>
 
@@ -100,33 +101,70 @@ void System::forces_and_update() {
             acting_.push_back(law);
         }
     // One parallel region per step. Each thread owns a contiguous run of particles (its wall
-    // contacts and, after the barrier, their update) and a contiguous run of whole pair groups;
-    // the shares are static, so each core keeps its data in its own cache from step to step.
-    // Nothing depends on who computes what (pair_kernel.hpp; one writer per particle), so the
-    // results do not depend on the thread count. Hooks run between the forces and the update,
-    // on the calling thread: with hooks the region is split in two.
-    const bool hooked = !hooks_.empty();
+    // contacts and, after the barrier, the hooks' forces on them and their update) and a
+    // contiguous run of whole pair groups. The last thread first runs the hooks' compute(). The
+    // runs follow the threads' measured speed (core/balance.hpp), so the hooks' thread gets fewer
+    // pairs, and they change slowly, so each core keeps its data in its own cache from step to
+    // step. Nothing depends on who computes what (pair_kernel.hpp; one writer per particle), so
+    // the results depend neither on the thread count nor on the split.
     std::vector<double> max_d2(static_cast<std::size_t>(team_max), 0.0);
     const bool parallel = n + np > neighbours.parallel_min_items;
-    auto share = [](std::size_t count, std::size_t t, std::size_t team) {
-        return std::pair<std::size_t, std::size_t>(count * t / team, count * (t + 1) / team);
+    const std::size_t team = parallel ? static_cast<std::size_t>(team_max) : 1;
+    pair_shares_.reset(team);
+    particle_shares_.reset(team);
+    using Clock = std::chrono::steady_clock;
+    const bool timed = team > 1;
+    auto seconds_since = [](Clock::time_point from) {
+        return std::chrono::duration<double>(Clock::now() - from).count();
     };
-    auto contacts = [&](std::size_t t, std::size_t team) {
-        const auto [p0, p1] = share(n, t, team);
+    // Particles in runs of 8: 8 positions (or velocities) are 3 whole cache lines.
+    constexpr std::size_t particle_quantum = 8;
+    // Thread t's run of `count` items in a team of `size`: from the shares when the runtime gave
+    // the team asked for, else equal runs (a runtime may give fewer threads, e.g. nested).
+    auto run_of = [team](const ThreadShares& shares, std::size_t count, std::size_t t,
+                         std::size_t size, std::size_t quantum) {
+        if (size == team)
+            return shares.share(count, t, quantum);
+        return std::pair<std::size_t, std::size_t>(count * t / size, count * (t + 1) / size);
+    };
+    std::exception_ptr hook_error;
+    double hook_seconds = 0.0;
+    auto run_hooks = [&] {
+        const Clock::time_point from = profile_phases ? Clock::now() : Clock::time_point{};
+        try {
+            for (ForceHook* h : hooks_)
+                h->compute(particles);
+        } catch (...) {
+            hook_error = std::current_exception();
+        }
+        if (profile_phases)
+            hook_seconds = seconds_since(from);
+    };
+    auto contacts = [&](std::size_t t, std::size_t size) {
+        const Clock::time_point from = timed ? Clock::now() : Clock::time_point{};
+        if (t + 1 == size && !hooks_.empty())
+            run_hooks();
+        const auto [p0, p1] = run_of(particle_shares_, n, t, size, particle_quantum);
         compute_wall_contacts(static_cast<Index>(p0), static_cast<Index>(p1));
-        const auto [g0, g1] = share(groups, t, team);
+        const auto [g0, g1] = run_of(pair_shares_, groups, t, size, 1);
         const std::size_t first = g0 * pair_group, last = std::min(np, g1 * pair_group);
         if (first < last) {
             linear_pair_forces(args, first, last);
             for (AttractionLaw* law : acting_)
                 law->apply(particles, pairs, first, last, t);
         }
+        if (timed && size == team)
+            pair_shares_.record(t, seconds_since(from));
     };
-    auto update = [&](std::size_t t, std::size_t team) {
-        const auto [p0, p1] = share(n, t, team);
+    auto update = [&](std::size_t t, std::size_t size) {
+        const Clock::time_point from = timed ? Clock::now() : Clock::time_point{};
+        const auto [p0, p1] = run_of(particle_shares_, n, t, size, particle_quantum);
+        for (const ForceHook* h : hooks_)
+            h->add_particle_forces(ext_force_, ext_torque_, p0, p1);
         max_d2[t] = integrate_range(p0, p1);
+        if (timed && size == team)
+            particle_shares_.record(t, seconds_since(from));
     };
-    using Clock = std::chrono::steady_clock;
     Clock::time_point mark = profile_phases ? Clock::now() : Clock::time_point{};
     auto lap = [&](double& into) {
         if (!profile_phases)
@@ -135,30 +173,28 @@ void System::forces_and_update() {
         into += std::chrono::duration<double>(now - mark).count();
         mark = now;
     };
-    if (!hooked) {
-#pragma omp parallel num_threads(team_max) if (parallel)
-        {
-            const auto team = static_cast<std::size_t>(omp_get_num_threads());
-            const auto t = static_cast<std::size_t>(omp_get_thread_num());
-            contacts(t, team);
+#pragma omp parallel num_threads(static_cast <int>(team)) if (team > 1)
+    {
+        const auto size = static_cast<std::size_t>(omp_get_num_threads());
+        const auto t = static_cast<std::size_t>(omp_get_thread_num());
+        contacts(t, size);
 #pragma omp barrier
-            if (t == 0)
-                lap(phase_seconds.contacts);
-            update(t, team);
-        }
-        lap(phase_seconds.integrate);
-    } else {
-#pragma omp parallel num_threads(team_max) if (parallel)
-        contacts(static_cast<std::size_t>(omp_get_thread_num()),
-                 static_cast<std::size_t>(omp_get_num_threads()));
-        lap(phase_seconds.contacts);
-        for (ForceHook* h : hooks_)
-            h->add_particle_forces(particles, ext_force_, ext_torque_);
-        lap(phase_seconds.hooks);
-#pragma omp parallel num_threads(team_max) if (parallel)
-        update(static_cast<std::size_t>(omp_get_thread_num()),
-               static_cast<std::size_t>(omp_get_num_threads()));
-        lap(phase_seconds.integrate);
+        if (t == 0)
+            lap(phase_seconds.contacts);
+        if (!hook_error) // (written before the barrier by the hooks' thread)
+            update(t, size);
+    }
+    lap(phase_seconds.integrate);
+    if (hook_error)
+        std::rethrow_exception(hook_error);
+    if (profile_phases) { // the hooks ran inside the contacts phase, overlapped when team > 1
+        phase_seconds.hooks += hook_seconds;
+        if (team == 1)
+            phase_seconds.contacts -= hook_seconds;
+    }
+    if (timed) {
+        pair_shares_.rebalance();
+        particle_shares_.rebalance();
     }
     for (AttractionLaw* law : acting_)
         law->end_step(pairs);

@@ -2,6 +2,7 @@
 // The DEM engine: particles, walls, the Verlet pair list with contact history, and the leap-frog
 // integrator with local (Cundall) damping. It only sequences the physics; the kernels are pure
 // functions (linear_law.hpp) and the measurements free functions (measure.hpp).
+#include "dempnm/core/balance.hpp"
 #include "dempnm/dem/attraction.hpp"
 #include "dempnm/dem/capillary_law.hpp"
 #include "dempnm/dem/force_hook.hpp"
@@ -84,8 +85,11 @@ class System {
     void refresh_capillary();
 
     /// Wall-clock seconds spent in each phase of step() while profile_phases is on (not state:
-    /// not checkpointed). contacts: pair and wall contacts; integrate: force sums and the update;
-    /// neighbours: list checks, rebuilds and timestep updates.
+    /// not checkpointed). contacts: pair and wall contacts; hooks: the hooks' compute(), which
+    /// runs on one thread inside the contacts phase (beside the pair forces when the step has
+    /// more than one thread; on one thread it is not counted in contacts); integrate: the hooks'
+    /// forces, the force sums and the update; neighbours: list checks, rebuilds and timestep
+    /// updates.
     struct PhaseSeconds {
         double neighbours = 0.0, contacts = 0.0, hooks = 0.0, integrate = 0.0;
     };
@@ -126,6 +130,9 @@ class System {
     double max_displacement2_ = 0.0;           ///< max |x − x_build|² after the last step
     double skin_cache_ = 0.0;                  ///< skin() of the last build (0: not known yet)
     double reach_cache_ = 0.0;                 ///< capillary_reach() of the last build
+    /// The threads' shares of the pair groups (with the wall contacts) and of the particle
+    /// update, following their measured speed (not state: results do not depend on them).
+    ThreadShares pair_shares_, particle_shares_;
 
   public:
     /// Largest displacement since the last Verlet build squared [m²] (checkpointed).

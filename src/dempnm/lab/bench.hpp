@@ -15,6 +15,11 @@ namespace dempnm::lab {
 /// threads, pair_kernel, contacts_per_particle, seconds, particle_steps_per_second, ...
 struct BenchDemOptions {
     std::string packing;
+    /// A `dempnm prepare` run folder: time its specimen.checkpoint as it is (its particles,
+    /// walls, contact history and parameters), the state the lab tests start from. Excludes
+    /// packing, box, squeeze, write_packing and the DEM --set overrides; the
+    /// network of beta "network" is then the specimen's cylinder.
+    std::string specimen;
     std::string box;
     std::int64_t steps = 2000;
     int threads = 0;

@@ -11,9 +11,11 @@
 #include "dempnm/io/json.hpp"
 #include "dempnm/io/packing_csv.hpp"
 #include "dempnm/lab/bench.hpp"
+#include "dempnm/lab/boundary/specimen_boundary.hpp"
 #include "dempnm/lab/prepare_run.hpp"
 #include "dempnm/lab/run_folder.hpp"
 #include "dempnm/lab/specimen.hpp"
+#include "dempnm/lab/specimen_test.hpp"
 
 #include <cstdio>
 #include <memory>
@@ -145,12 +147,18 @@ std::string bench_dem(const BenchDemOptions& o, const ParamSet& params) {
     const int threads = use_threads(o.threads);
     if (!o.kernel.empty())
         dem::select_pair_kernel(dem::parse_pair_kernel(o.kernel, "--kernel"));
-    const io::Packing packing =
-        o.packing.empty() ? generate_packing(o.generate, o.seed) : io::read_packing_csv(o.packing);
-    if (!o.write_packing.empty())
-        io::write_packing_csv(o.write_packing, packing);
     dem::System s;
-    const pnm::Specimen box = load_box(o, params, packing, s);
+    pnm::Specimen box;
+    if (!o.specimen.empty()) {
+        s = read_prepared_specimen(o.specimen);
+        box = SpecimenBoundary::cylinder_outline(s, false);
+    } else {
+        const io::Packing packing = o.packing.empty() ? generate_packing(o.generate, o.seed)
+                                                      : io::read_packing_csv(o.packing);
+        if (!o.write_packing.empty())
+            io::write_packing_csv(o.write_packing, packing);
+        box = load_box(o, params, packing, s);
+    }
     double network_seconds = 0.0, refresh_seconds = 0.0;
     const auto water = set_capillary(o, box, s, network_seconds);
     // Warm-up: the first Verlet build, the timestep and the first steps are not timed.
@@ -172,6 +180,7 @@ std::string bench_dem(const BenchDemOptions& o, const ParamSet& params) {
         .add("verlet_pairs_per_particle", static_cast<double>(s.pairs.size()) / n)
         .add("rebuilds", s.rebuild_count - rebuilds0)
         .add("squeeze", o.squeeze)
+        .add("specimen", o.specimen)
         .add("warmup_steps", o.warmup)
         .add("capillary_suction_Pa", o.capillary)
         .add("capillary_pairs_per_particle", static_cast<double>(cc.capillary_pairs) / n)

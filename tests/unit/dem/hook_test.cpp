@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <omp.h>
+#include <stdexcept>
 
 using dempnm::Vec3;
 using namespace dempnm::dem;
@@ -20,10 +21,16 @@ namespace {
 /// Weight as an external particle force.
 struct Weight : ForceHook {
     Vec3 g{0.0, 0.0, -9.81};
-    void add_particle_forces(const ParticleStore& ps, std::span<Vec3> force,
-                             std::span<Vec3>) override {
+    std::vector<Vec3> weight;
+    void compute(const ParticleStore& ps) override {
+        weight.resize(ps.size());
         for (std::size_t p = 0; p < ps.size(); ++p)
-            force[p] += ps.mass[p] * g;
+            weight[p] = ps.mass[p] * g;
+    }
+    void add_particle_forces(std::span<Vec3> force, std::span<Vec3>, std::size_t first,
+                             std::size_t last) const override {
+        for (std::size_t p = first; p < last; ++p)
+            force[p] += weight[p];
     }
 };
 
@@ -104,6 +111,39 @@ TEST(Hooks, ThreadCountDoesNotChangeHookedResults) {
         EXPECT_TRUE(same_bits(s.pairs.force, one.pairs.force)) << t << " threads";
         EXPECT_TRUE(same_bits(s.pairs.history.column[0], one.pairs.history.column[0]))
             << t << " threads";
+    }
+    omp_set_num_threads(saved);
+}
+
+/// A hook that fails: compute() throws, as the membrane does when a particle it holds is gone.
+struct Failing : ForceHook {
+    void compute(const ParticleStore&) override { throw std::runtime_error("hook failed"); }
+    void add_particle_forces(std::span<Vec3>, std::span<Vec3>, std::size_t,
+                             std::size_t) const override {}
+};
+
+TEST(Hooks, AHookThatThrowsEndsTheStepBeforeTheUpdateAndTheErrorReachesTheCaller) {
+    const int saved = omp_get_max_threads();
+    for (int threads : {1, 2}) {
+        omp_set_num_threads(threads);
+        System s = dempnm::test::mould();
+        s.neighbours.parallel_min_items = 0;
+        s.run(5);
+        // Positions by stable id (the step may re-sort the particles before its forces).
+        auto by_id = [](const ParticleStore& ps) {
+            std::vector<Vec3> x(ps.size());
+            for (std::size_t k = 0; k < ps.size(); ++k)
+                x[static_cast<std::size_t>(ps.id[k])] = ps.position[k];
+            return x;
+        };
+        const std::vector<Vec3> before = by_id(s.particles);
+        const std::int64_t steps = s.step_count;
+        Failing hook;
+        s.add_hook(&hook);
+        EXPECT_THROW(s.step(), std::runtime_error) << threads << " threads";
+        EXPECT_TRUE(same_bits(by_id(s.particles), before)) << threads << " threads";
+        EXPECT_EQ(s.step_count, steps);
+        s.clear_hooks();
     }
     omp_set_num_threads(saved);
 }

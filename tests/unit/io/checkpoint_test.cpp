@@ -126,9 +126,9 @@ void expect_identical(const System& a, const System& b) {
 
 struct CountingHook : ForceHook {
     int calls = 0;
-    void add_particle_forces(const ParticleStore&, std::span<Vec3>, std::span<Vec3>) override {
-        ++calls;
-    }
+    void compute(const ParticleStore&) override { ++calls; }
+    void add_particle_forces(std::span<Vec3>, std::span<Vec3>, std::size_t,
+                             std::size_t) const override {}
 };
 
 TEST(Checkpoint, RestartIsBitIdentical) {

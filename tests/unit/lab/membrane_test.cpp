@@ -71,7 +71,8 @@ dem::System make_lattice(int n, int layers, double r) {
 
 std::vector<Vec3> membrane_forces(dem::System& s, lab::Membrane& m) {
     std::vector<Vec3> f(s.particles.size(), Vec3::Zero()), t(s.particles.size(), Vec3::Zero());
-    m.add_particle_forces(s.particles, f, t);
+    m.compute(s.particles);
+    m.add_particle_forces(f, t, 0, s.particles.size());
     return f;
 }
 

@@ -97,8 +97,11 @@ class Membrane final : public dem::ForceHook {
     /// touching the fail-safe cylinder.
     bool after_chunk();
 
-    void add_particle_forces(const dem::ParticleStore& particles, std::span<Vec3> force,
-                             std::span<Vec3> torque) override;
+    /// The hook (dem/force_hook.hpp): the facets' pressure forces on their vertices' particles
+    /// at the current positions, then added to the particles of [first, last) (no torque).
+    void compute(const dem::ParticleStore& particles) override { compute_forces(particles); }
+    void add_particle_forces(std::span<Vec3> force, std::span<Vec3> torque, std::size_t first,
+                             std::size_t last) const override;
 
     double pressure() const { return p_.pressure; }
     void set_pressure(double p) { p_.pressure = p; }

@@ -89,11 +89,14 @@ double Membrane::platen_area(int which) const {
     return 0.5 * std::abs(twice_area) + perimeter * d + pi * d * d;
 }
 
-void Membrane::add_particle_forces(const dem::ParticleStore& ps, std::span<Vec3> force,
-                                   std::span<Vec3> /*torque*/) {
-    compute_forces(ps);
-    for (std::size_t k = 0; k < vertex_force_.size(); ++k)
-        force[vertex_index_[k]] += vertex_force_[k];
+void Membrane::add_particle_forces(std::span<Vec3> force, std::span<Vec3> /*torque*/,
+                                   std::size_t first, std::size_t last) const {
+    // In vertex order, as one pass over all particles would add them.
+    for (std::size_t k = 0; k < vertex_force_.size(); ++k) {
+        const std::size_t p = vertex_index_[k];
+        if (p >= first && p < last)
+            force[p] += vertex_force_[k];
+    }
 }
 
 void Membrane::compute_forces(const dem::ParticleStore& ps) {
