@@ -173,7 +173,8 @@ void System::forces_and_update() {
         into += std::chrono::duration<double>(now - mark).count();
         mark = now;
     };
-#pragma omp parallel num_threads(static_cast <int>(team)) if (team > 1)
+    const int threads = static_cast<int>(team);
+#pragma omp parallel num_threads(threads) if (team > 1)
     {
         const auto size = static_cast<std::size_t>(omp_get_num_threads());
         const auto t = static_cast<std::size_t>(omp_get_thread_num());
