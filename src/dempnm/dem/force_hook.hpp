@@ -31,6 +31,8 @@ class ForceHook {
     /// runs cover every particle once. Writes nothing outside [first, last).
     virtual void add_particle_forces(std::span<Vec3> force, std::span<Vec3> torque,
                                      std::size_t first, std::size_t last) const = 0;
+    /// Whether add_particle_forces may add torques (if not, the update skips the torque sums).
+    virtual bool adds_torque() const { return true; }
 };
 
 } // namespace dempnm::dem

@@ -156,12 +156,17 @@ void System::forces_and_update() {
         if (timed && size == team)
             pair_shares_.record(t, seconds_since(from));
     };
+    // Torques reach ext_torque_ only from frictional walls and from hooks that add them; without
+    // either the update neither reads nor clears it.
+    const bool torque_in_ext = wall_contact.friction != 0.0 ||
+                               std::any_of(hooks_.begin(), hooks_.end(),
+                                           [](const ForceHook* h) { return h->adds_torque(); });
     auto update = [&](std::size_t t, std::size_t size) {
         const Clock::time_point from = timed ? Clock::now() : Clock::time_point{};
         const auto [p0, p1] = run_of(particle_shares_, n, t, size, particle_quantum);
         for (const ForceHook* h : hooks_)
             h->add_particle_forces(ext_force_, ext_torque_, p0, p1);
-        max_d2[t] = integrate_range(p0, p1);
+        max_d2[t] = integrate_range(p0, p1, torque_in_ext);
         if (timed && size == team)
             particle_shares_.record(t, seconds_since(from));
     };
@@ -203,11 +208,14 @@ void System::forces_and_update() {
     wall_resultants();
 }
 
-double System::integrate_range(std::size_t p_first, std::size_t p_last) {
+double System::integrate_range(std::size_t p_first, std::size_t p_last, bool torque_in_ext) {
     // Per particle: sum the pair forces in a fixed order (external, fluid, pairs where it is first
     // in ascending pair order, pairs where it is second in ascending pair order), then the damped
     // leap-frog update. Plain scalars in registers: each array element is read and written once.
-    // Returns the largest |x − x_build|² of the range.
+    // The resultants (particles.force, torque) are stored only when record_resultants_ (the last
+    // step of run(n), and every step()), and the external torques read only when torque_in_ext:
+    // 48 B a particle each, of about 600. Returns the largest |x − x_build|² of the range.
+    const bool record = record_resultants_;
     double* pos = particles.position.data()->data();
     double* vel = particles.velocity.data()->data();
     double* omg = particles.angular_velocity.data()->data();
@@ -271,15 +279,22 @@ double System::integrate_range(std::size_t p_first, std::size_t p_last) {
         fy += m * gy;
         fz += m * gz;
         const double r = rad[p];
-        const double tx = ext_t[o] + r * ax, ty = ext_t[o + 1] + r * ay, tz = ext_t[o + 2] + r * az;
-        out_f[o] = fx;
-        out_f[o + 1] = fy;
-        out_f[o + 2] = fz;
-        out_t[o] = tx;
-        out_t[o + 1] = ty;
-        out_t[o + 2] = tz;
+        double tx = r * ax, ty = r * ay, tz = r * az;
+        if (torque_in_ext) {
+            tx = ext_t[o] + tx;
+            ty = ext_t[o + 1] + ty;
+            tz = ext_t[o + 2] + tz;
+            ext_t[o] = ext_t[o + 1] = ext_t[o + 2] = 0.0;
+        }
+        if (record) {
+            out_f[o] = fx;
+            out_f[o + 1] = fy;
+            out_f[o + 2] = fz;
+            out_t[o] = tx;
+            out_t[o + 1] = ty;
+            out_t[o + 2] = tz;
+        }
         ext_f[o] = ext_f[o + 1] = ext_f[o + 2] = 0.0;
-        ext_t[o] = ext_t[o + 1] = ext_t[o + 2] = 0.0;
         double vx = vel[o], vy = vel[o + 1], vz = vel[o + 2];
         if (!fixed[p]) {
             const double hm = h / (m * scale);
@@ -340,8 +355,16 @@ void System::add_attraction(AttractionLaw* law) {
 }
 
 void System::run(std::int64_t n) {
-    for (std::int64_t s = 0; s < n; ++s)
+    // Only the last step stores the resultants that measures read between runs (nothing reads
+    // them inside a step). If a step throws, the flag is restored for the next call.
+    struct Restore {
+        bool& flag;
+        ~Restore() { flag = true; }
+    } restore{record_resultants_};
+    for (std::int64_t s = 0; s < n; ++s) {
+        record_resultants_ = s + 1 == n;
         step();
+    }
 }
 
 } // namespace dempnm::dem

@@ -71,7 +71,8 @@ class System {
     bool list_valid = false;
 
     // --- running ---
-    /// Advance n steps.
+    /// Advance n steps. particles.force and torque hold the last step's resultants afterwards
+    /// (the steps before it do not store them).
     void run(std::int64_t n);
     /// One step: forces at x(t), then v(t+dt/2), x(t+dt), walls moved and servoed.
     void step();
@@ -120,7 +121,7 @@ class System {
     void forces_and_update();
     void compute_wall_contacts(Index p_first, Index p_last);
     void wall_resultants();
-    double integrate_range(std::size_t p_first, std::size_t p_last);
+    double integrate_range(std::size_t p_first, std::size_t p_last, bool torque_in_ext);
     void update_walls();
     bool needs_rebuild();
     std::vector<ForceHook*> hooks_;
@@ -133,6 +134,9 @@ class System {
     /// The threads' shares of the pair groups (with the wall contacts) and of the particle
     /// update, following their measured speed (not state: results do not depend on them).
     ThreadShares pair_shares_, particle_shares_;
+    /// Whether this step stores particles.force and torque (false inside run(n) but for its last
+    /// step; not state).
+    bool record_resultants_ = true;
 
   public:
     /// Largest displacement since the last Verlet build squared [m²] (checkpointed).

@@ -33,10 +33,11 @@ static_assert(sizeof(dem::NeighbourParams) == 24,
               "NeighbourParams changed: update io/checkpoint.cpp");
 // System also holds private members (hooks, the attraction rows, per-step scratch,
 // max_displacement2_, the skin cache recomputed from the radii when zero, the threads' shares
-// that follow their measured speed and do not change results) and public non-state
+// that follow their measured speed and do not change results, the flag that run() uses to store
+// the resultants at its last step only) and public non-state
 // (profile_phases, phase_seconds, the parallel_min_items knob): a new one must either be saved here
 // or be scratch that is rebuilt or zero between steps.
-static_assert(sizeof(dem::System) == 1264, "System changed: update io/checkpoint.cpp");
+static_assert(sizeof(dem::System) == 1272, "System changed: update io/checkpoint.cpp");
 #endif
 
 constexpr ArchiveKind checkpoint_kind{"DEMPNMCK", 1, checkpoint_format_version, "checkpoint"};

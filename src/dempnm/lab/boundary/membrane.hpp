@@ -102,6 +102,7 @@ class Membrane final : public dem::ForceHook {
     void compute(const dem::ParticleStore& particles) override { compute_forces(particles); }
     void add_particle_forces(std::span<Vec3> force, std::span<Vec3> torque, std::size_t first,
                              std::size_t last) const override;
+    bool adds_torque() const override { return false; }
 
     double pressure() const { return p_.pressure; }
     void set_pressure(double p) { p_.pressure = p; }
