@@ -177,6 +177,11 @@ inline void store1(double* p, __m256i live, V x) {
     _mm256_maskstore_pd(p, live, x);
 }
 
+/// r[index[l]] for the 4 lanes: four scalar loads (a hardware gather is slower on AMD cores).
+inline V gather4(const double* r, const Index* index) {
+    return _mm256_setr_pd(r[index[0]], r[index[1]], r[index[2]], r[index[3]]);
+}
+
 /// r[index[l]] for the lanes [0, count) (others: zero).
 inline V gather(const double* r, const Index* index, std::size_t count) {
     const __m128i live =
@@ -193,7 +198,8 @@ template <bool Cap, bool Full>
 inline void quad(const PairKernelArgs& g, std::size_t k, std::size_t count) {
     const __m256i live_i = live_lanes(count);
     const M live = _mm256_castsi256_pd(live_i);
-    const V ra = gather(g.radius, g.i + k, count), rb = gather(g.radius, g.j + k, count);
+    const V ra = Full ? gather4(g.radius, g.i + k) : gather(g.radius, g.i + k, count);
+    const V rb = Full ? gather4(g.radius, g.j + k) : gather(g.radius, g.j + k, count);
     const Split3 pa = load_records(g.position, g.i + k, count);
     const Split3 pb = load_records(g.position, g.j + k, count);
     const V dx = sub(pb.x, pa.x), dy = sub(pb.y, pa.y), dz = sub(pb.z, pa.z);
