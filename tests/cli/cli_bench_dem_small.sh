@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # `dempnm bench dem` on a tiny packing: one JSON line with the fields the issue asks for (and the
 # phase split with --phases), the walls squeezed in, the same result on 1 and 2 threads; a bad
-# --squeeze is refused; --specimen times a prepared specimen as it is (its particles and contacts)
-# and refuses what would change it. Keeps the benchmark from rotting; timings are not checked.
+# --squeeze is refused; --specimen times a prepared specimen as it is (its particles and contacts;
+# a box-mould one too, dry) and refuses what would change it. Keeps the benchmark from rotting;
+# timings are not checked.
 source "$(dirname "$0")/lib/common.bash" "$@"
 
 cd "$WORK" || exit 1
@@ -52,5 +53,11 @@ done
 expect_error "bench dem --specimen --set" "--set" "its own" -- bench dem --specimen spec --set contact.friction=0.3
 expect_error "bench dem --specimen --squeeze" "--squeeze" -- bench dem --specimen spec --squeeze 0.01
 expect_error "bench dem --specimen without a checkpoint" "specimen.checkpoint" -- bench dem --specimen .
+# A box-mould specimen runs dry; its pore network would need the cylindrical mould.
+run prepare dense.toml --particles 100 --set specimen.mould=box --set specimen.aspect_ratio=1 --out box --quiet --threads 1
+[[ $RC -eq 0 ]] || fail "prepare (box): exit $RC"$'\n'"$OUT"
+run bench dem --specimen box --steps 40 --warmup 20 --threads 1
+[[ $RC -eq 0 && $(field particles) == 100 ]] || fail "bench dem --specimen (box mould): exit $RC"$'\n'"$OUT"
+expect_error "bench dem --specimen (box) --beta network" "cylindrical mould" -- bench dem --specimen box --steps 40 --capillary 1e4 --beta network
 
 finish

@@ -51,21 +51,24 @@ class ThreadShares {
         const std::size_t team = weight_.size();
         if (team < 2)
             return;
-        double total = 0.0;
-        std::vector<double> speed(team);
+        // Each thread's speed (share per second) is written over its time, then forgotten.
         bool complete = true;
-        for (std::size_t t = 0; t < team; ++t) {
-            complete = complete && seconds_[t] > 0.0;
-            speed[t] = complete ? weight_[t] / seconds_[t] : 0.0;
-            total += speed[t];
-            seconds_[t] = 0.0;
-        }
-        if (!complete)
+        for (double s : seconds_)
+            complete = complete && s > 0.0;
+        if (!complete) {
+            std::fill(seconds_.begin(), seconds_.end(), 0.0);
             return;
+        }
+        double total = 0.0;
+        for (std::size_t t = 0; t < team; ++t) {
+            seconds_[t] = weight_[t] / seconds_[t];
+            total += seconds_[t];
+        }
         const double equal = 1.0 / static_cast<double>(team);
         double sum = 0.0;
         for (std::size_t t = 0; t < team; ++t) {
-            const double target = speed[t] / total;
+            const double target = seconds_[t] / total;
+            seconds_[t] = 0.0;
             weight_[t] = std::clamp(weight_[t] + rate * (target - weight_[t]), floor * equal,
                                     (2.0 - floor) * equal);
             sum += weight_[t];

@@ -94,6 +94,9 @@ struct WallContactParams {
     double friction = 0.0;         ///< Coulomb μ [-]
 
     LinearLaw law() const { return {stiffness_ratio, friction}; }
+    /// μ = 0 (the paper's platens): the law caps the spring at zero every step, so a contact's
+    /// force is the normal one alone and it has no moment.
+    bool frictionless() const { return friction == 0.0; }
 };
 
 } // namespace dempnm::dem

@@ -158,7 +158,7 @@ void System::forces_and_update() {
     };
     // Torques reach ext_torque_ only from frictional walls and from hooks that add them; without
     // either the update neither reads nor clears it.
-    const bool torque_in_ext = wall_contact.friction != 0.0 ||
+    const bool torque_in_ext = !wall_contact.frictionless() ||
                                std::any_of(hooks_.begin(), hooks_.end(),
                                            [](const ForceHook* h) { return h->adds_torque(); });
     auto update = [&](std::size_t t, std::size_t size) {

@@ -18,7 +18,7 @@ void System::compute_wall_contacts(Index p_first, Index p_last) {
     const auto& rad = particles.radius;
     const double kn = wall_contact.normal_stiffness;
     const LinearLaw law = wall_contact.law();
-    const bool frictionless = law.friction == 0.0;
+    const bool frictionless = wall_contact.frictionless();
     auto contact_one = [&](WallContacts& wc, std::size_t c, const Vec3& n, double overlap,
                            const Vec3& wall_velocity) {
         const std::size_t p = static_cast<std::size_t>(wc.particle[c]);
@@ -29,8 +29,7 @@ void System::compute_wall_contacts(Index p_first, Index p_last) {
             return;
         }
         if (frictionless) {
-            // μ = 0 (the paper's platens): the law's spring is capped at zero every step, so the
-            // force is the normal one alone and there is no moment.
+            // (WallContactParams::frictionless: the normal force alone, no moment)
             const Vec3 f = -(kn * overlap) * n;
             wc.shear[c].setZero();
             wc.force[c] = f;

@@ -11,11 +11,11 @@
 #include "dempnm/io/json.hpp"
 #include "dempnm/io/packing_csv.hpp"
 #include "dempnm/lab/bench.hpp"
-#include "dempnm/lab/boundary/specimen_boundary.hpp"
 #include "dempnm/lab/prepare_run.hpp"
 #include "dempnm/lab/run_folder.hpp"
 #include "dempnm/lab/specimen.hpp"
 #include "dempnm/lab/specimen_test.hpp"
+#include "dempnm/lab/wetting.hpp"
 
 #include <cstdio>
 #include <memory>
@@ -151,7 +151,8 @@ std::string bench_dem(const BenchDemOptions& o, const ParamSet& params) {
     pnm::Specimen box;
     if (!o.specimen.empty()) {
         s = read_prepared_specimen(o.specimen);
-        box = SpecimenBoundary::cylinder_outline(s, false);
+        if (o.capillary > 0.0 && o.beta == "network") // the network's outline: the mould
+            box = mould_outline(s);
     } else {
         const io::Packing packing = o.packing.empty() ? generate_packing(o.generate, o.seed)
                                                       : io::read_packing_csv(o.packing);
