@@ -281,6 +281,49 @@ TEST(Membrane, WindingNumberIsOneInsideAndZeroOutside) {
     EXPECT_TRUE(m.particles_outside().empty());
 }
 
+TEST(Membrane, TheEscapeCheckAgreesWithTheWindingNumberOfEveryParticle) {
+    // particles_outside() asks for the winding number only where its bound per (angle, height)
+    // bin cannot place a particle inside. Against the winding number of every particle's
+    // innermost point: particles of the inner rings moved out to radii across the surface
+    // (R − 2r to R + 3r, at angles on and between the outer columns, at heights from the
+    // platens to mid-height), so that some end up just inside it, some just outside.
+    Rings g = make_rings(24, 8, 20e-6, 9e-6);
+    lab::MembraneParams p;
+    p.lateral_alpha = 3.0;
+    lab::Membrane m(p);
+    m.attach(g.s, 0, 1);
+    ASSERT_EQ(m.open_edges(), 0u);
+    std::vector<char> corner(g.s.particles.size(), 0);
+    for (std::size_t k = 0; k < m.vertex_count(); ++k)
+        corner[m.vertex_particle(k)] = 1;
+    auto& x = g.s.particles.position;
+    int moved = 0;
+    for (std::size_t k = 0; k < x.size(); ++k) {
+        const double rr = std::hypot(x[k].x(), x[k].y());
+        if (corner[k] || rr < 0.3 * g.R)
+            continue;
+        const double a = 2 * pi * (moved % 37) / 37.0;
+        const double out = g.R - 2 * g.r + 5 * g.r * (moved % 23) / 22.0;
+        x[k] = Vec3(out * std::cos(a), out * std::sin(a), x[k].z());
+        ++moved;
+    }
+    ASSERT_GT(moved, 40);
+    std::vector<std::int64_t> expected;
+    for (std::size_t k = 0; k < x.size(); ++k) {
+        if (corner[k])
+            continue;
+        const double rr = std::hypot(x[k].x(), x[k].y());
+        const Vec3 inner = rr > g.r ? Vec3(x[k] - g.r / rr * Vec3(x[k].x(), x[k].y(), 0.0))
+                                    : Vec3(0.0, 0.0, x[k].z());
+        if (m.winding_number(inner) < 0.5)
+            expected.push_back(g.s.particles.id[k]);
+    }
+    std::sort(expected.begin(), expected.end());
+    EXPECT_GT(expected.size(), 5u);
+    EXPECT_LT(expected.size(), static_cast<std::size_t>(moved));
+    EXPECT_EQ(m.particles_outside(), expected);
+}
+
 TEST(Membrane, AParticleOutsideTheSurfaceIsCountedAsEscapedAtTheNextRebuild) {
     // An inner-ring particle moved out to R + 2r, between two outer columns: it is outside the
     // surface, yet inside the fail-safe cylinder (R + r + 4 r), which alone would never count it.

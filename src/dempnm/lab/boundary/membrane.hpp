@@ -40,12 +40,15 @@
 // radius from its centre towards the axis, has the generalised winding number Σ Ω / 4π < ½ — has
 // escaped. This is checked before every rebuild (a rebuild wraps the surface
 // around the particles again, so an escape must be caught before it) and can be asked for at any
-// time (particles_outside). Fail-safe: a distant rigid cylinder (the System's cylinders[0],
-// velocity-controlled, radius = the largest radial extent + `failsafe_gap` largest radii, moved
-// outward at each rebuild); the particles that touch it are counted as escaped too (checked
-// between chunks). Closedness: every interior edge of the surface must be shared by exactly two
-// facets with opposite directions; `open_edges` counts those that are not (0 for a closed
-// surface).
+// time (particles_outside). A winding number costs a solid angle per facet, so on a closed
+// surface it is computed only for the particles that a lower bound of the surface's distance from
+// the axis, per bin of angle and height, cannot place inside (membrane_escape.cpp: exact, about
+// 2 ms instead of 1 s per rebuild on 20,258 spheres). Fail-safe: a distant rigid cylinder (the
+// System's cylinders[0], velocity-controlled, radius = the largest radial extent + `failsafe_gap`
+// largest radii, moved outward at each rebuild); the particles that touch it are counted as escaped
+// too (checked between chunks). Closedness: every interior edge of the surface must be shared by
+// exactly two facets with opposite directions; `open_edges` counts those that are not (0 for a
+// closed surface).
 #include "dempnm/core/types.hpp"
 #include "dempnm/dem/force_hook.hpp"
 #include "dempnm/dem/system.hpp"

@@ -4,19 +4,6 @@
 #include <cmath>
 
 namespace dempnm::lab {
-namespace {
-
-// Signed solid angle of the triangle (a, b, c) seen from the origin (Van Oosterom & Strackee
-// 1983): tan(Ω/2) = a·(b×c) / (|a||b||c| + (a·b)|c| + (a·c)|b| + (b·c)|a|); positive when the
-// origin lies behind the triangle's normal (b − a) × (c − a).
-double solid_angle(const Vec3& a, const Vec3& b, const Vec3& c) {
-    const double la = a.norm(), lb = b.norm(), lc = c.norm();
-    const double num = a.dot(b.cross(c));
-    const double den = la * lb * lc + a.dot(b) * lc + a.dot(c) * lb + b.dot(c) * la;
-    return 2.0 * std::atan2(num, den);
-}
-
-} // namespace
 
 MembraneGeometry Membrane::shape(const dem::ParticleStore& ps, std::vector<Vec3>* areas) const {
     MembraneGeometry g;
@@ -221,96 +208,6 @@ double Membrane::lateral_stress() const {
 double Membrane::exerted_fraction() const {
     const double exerted = lateral_stress();
     return force_pressure_ > 0.0 && exerted > 0.0 ? exerted / force_pressure_ : 1.0;
-}
-
-double Membrane::winding_number(const Vec3& p) const {
-    const auto& ps = s_->particles;
-    const auto& axis = s_->cylinders.at(0);
-    double omega = 0.0;
-    for (const Facet& m : facets_) {
-        const Vec3 a = corner(m.corner[0], ps) - p, b = corner(m.corner[1], ps) - p,
-                   c = corner(m.corner[2], ps) - p;
-        omega += solid_angle(a, b, c);
-        if (m.n == 4) {
-            const Vec3 d = corner(m.corner[3], ps) - p;
-            omega += solid_angle(a, c, d);
-            // The platen cap, fanned from the axis: the strip's platen edge c → d (P(b) → P(a))
-            // is closed by the triangle (d, c, O), O on the axis in the platen's plane.
-            const int platen = static_cast<int>((-1 - m.corner[2]) % 2);
-            const Vec3 o(axis.cx, axis.cy, s_->planes[platen == 0 ? bottom_ : top_].point.z());
-            omega += solid_angle(d, c, o - p);
-        }
-    }
-    return omega / (4.0 * pi);
-}
-
-std::vector<std::int64_t> Membrane::particles_outside() const {
-    const auto& ps = s_->particles;
-    const auto& axis = s_->cylinders.at(0);
-    std::vector<char> on_surface(ps.size(), 0);
-    for (const Resolved& r : resolved_)
-        for (int c = 0; c < r.n; ++c)
-            on_surface[r.particle[c]] = 1;
-    const auto radial2 = [&](const Vec3& x) {
-        const double dx = x.x() - axis.cx, dy = x.y() - axis.cy;
-        return dx * dx + dy * dy;
-    };
-    // Candidates: a facet between corners at ≥ R about the axis stays beyond R cos(θ/2), θ its
-    // angle about the axis, so a point inside the corners' local radius by more than 10 % is
-    // inside. Local: the innermost corner in the same bin of (angle about the axis, height) or a
-    // neighbouring one (64 sectors, bins of 4 largest radii in height); a particle whose
-    // neighbourhood has no corner (a hole) is a candidate.
-    double r_max = 0.0, zlo = 1e300, zhi = -1e300;
-    for (std::size_t k = 0; k < ps.size(); ++k) {
-        r_max = std::max(r_max, ps.radius[k]);
-        zlo = std::min(zlo, ps.position[k].z());
-        zhi = std::max(zhi, ps.position[k].z());
-    }
-    std::vector<std::int64_t> out;
-    if (facets_.empty() || ps.size() == 0)
-        return out;
-    constexpr int sectors = 64;
-    const double bin_h = 4.0 * std::max(r_max, 1e-300);
-    const int layers = 1 + static_cast<int>((zhi - zlo) / bin_h);
-    const auto bin_of = [&](const Vec3& x) {
-        double a = std::atan2(x.y() - axis.cy, x.x() - axis.cx) / (2.0 * pi) + 0.5;
-        const int i = std::clamp(static_cast<int>(a * sectors), 0, sectors - 1);
-        const int j = std::clamp(static_cast<int>((x.z() - zlo) / bin_h), 0, layers - 1);
-        return std::pair<int, int>(i, j);
-    };
-    std::vector<double> inner2(static_cast<std::size_t>(sectors * layers), 1e300);
-    for (std::size_t k = 0; k < ps.size(); ++k)
-        if (on_surface[k]) {
-            const auto [i, j] = bin_of(ps.position[k]);
-            double& v = inner2[static_cast<std::size_t>(j * sectors + i)];
-            v = std::min(v, radial2(ps.position[k]));
-        }
-    for (std::size_t k = 0; k < ps.size(); ++k) {
-        if (on_surface[k])
-            continue;
-        const auto [i, j] = bin_of(ps.position[k]);
-        double local = 1e300;
-        for (int dj = -1; dj <= 1; ++dj)
-            for (int di = -1; di <= 1; ++di) {
-                const int jj = j + dj, ii = (i + di + sectors) % sectors;
-                if (jj >= 0 && jj < layers)
-                    local = std::min(local, inner2[static_cast<std::size_t>(jj * sectors + ii)]);
-            }
-        if (local < 1e300 && radial2(ps.position[k]) < 0.81 * local)
-            continue;
-        // Its innermost point (one radius towards the axis) outside: the whole particle lies
-        // beyond the surface through the membrane particles' centres, not a particle that
-        // touches that surface or pokes through it between two membrane particles.
-        const Vec3& x = ps.position[k];
-        const Vec3 towards(axis.cx - x.x(), axis.cy - x.y(), 0.0);
-        const double dist = towards.norm();
-        const Vec3 inner = dist > ps.radius[k] ? Vec3(x + ps.radius[k] / dist * towards)
-                                               : Vec3(axis.cx, axis.cy, x.z());
-        if (winding_number(inner) < 0.5)
-            out.push_back(ps.id[k]);
-    }
-    std::sort(out.begin(), out.end());
-    return out;
 }
 
 double Membrane::total_force() const {
