@@ -33,7 +33,7 @@ class RadialBound {
   public:
     RadialBound(double cx, double cy, double zlo, double zhi, double layer_height)
         : cx_(cx), cy_(cy), zlo_(zlo), h_(layer_height),
-          layers_(1 + static_cast<int>(std::min((zhi - zlo) / layer_height, 1e6))),
+          layers_(1 + static_cast<int>((zhi - zlo) / layer_height)),
           bound2_(static_cast<std::size_t>(sectors * layers_),
                   std::numeric_limits<double>::infinity()) {}
 
@@ -139,7 +139,9 @@ std::vector<std::int64_t> Membrane::particles_outside() const {
         r_max = std::max(r_max, r);
     const bool bounded = open_edges_ == 0 && z_high > z_low &&
                          winding_number(Vec3(axis.cx, axis.cy, 0.5 * (z_low + z_high))) > 0.5;
-    RadialBound bound(axis.cx, axis.cy, z_low, z_high, 2.0 * std::max(r_max, 1e-300));
+    // Layers of two largest radii (at most 4,096 of them).
+    const double layer = std::max(2.0 * r_max, (z_high - z_low) / 4096.0);
+    RadialBound bound(axis.cx, axis.cy, z_low, bounded ? z_high : z_low, bounded ? layer : 1.0);
     if (bounded)
         for (const Facet& m : facets_) {
             Vec3 corners[4];
