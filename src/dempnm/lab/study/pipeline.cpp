@@ -154,6 +154,7 @@ struct Test {
     pid_t pid = -1;
     int rc = 0;
     double started = -1.0, duration = 0.0; ///< in this session [s]
+    bool resumed = false; ///< started in this session from its checkpoint (a part of a test)
 };
 
 /// The executable that runs the tests: dempnm itself, or the stand-in of DEMPNM_STUDY_TRIAXIAL
@@ -228,13 +229,14 @@ void write_plan(const std::vector<Test>& tests, const Commands& cmd) {
 /// How far the tests to run have come, 0 to 1: each counts by the strain it has written
 /// (triaxial.csv) or, once a test has finished in this session, by its running time against the
 /// mean duration of the finished ones (the consolidation before the shear writes no strain, so
-/// until then the estimate is low).
+/// until then the estimate is low). A test resumed from its checkpoint ran only a part of a test:
+/// its duration is no test's, and its own running time says nothing of its progress.
 double tests_progress(const std::vector<Test>& tests, std::size_t todo, double strain_target,
                       double now) {
     double work = 0.0, mean = 0.0;
     std::size_t timed = 0;
     for (const auto& t : tests)
-        if (t.done && t.started >= 0.0) {
+        if (t.done && t.started >= 0.0 && !t.resumed) {
             mean += t.duration;
             ++timed;
         }
@@ -243,7 +245,7 @@ double tests_progress(const std::vector<Test>& tests, std::size_t todo, double s
     for (const auto& t : tests) {
         if (t.pid >= 0) {
             double f = std::min(1.0, test_axial_strain(t.dir) / strain_target);
-            if (mean > 0.0)
+            if (mean > 0.0 && !t.resumed)
                 f = std::max(f, std::min(0.95, (now - t.started) / mean));
             work += f;
         } else if (t.started >= 0.0) {
@@ -300,6 +302,7 @@ std::vector<std::string> run_tests(std::vector<Test>& tests, const Commands& cmd
             if (t.done)
                 continue;
             io::ensure_directory(t.dir);
+            t.resumed = std::filesystem::exists(t.dir / "triaxial.checkpoint");
             t.pid = spawn_process(cmd.test(t), t.dir / "log.txt");
             t.started = stage.seconds();
             ++running;
