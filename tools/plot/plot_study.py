@@ -176,8 +176,12 @@ def fig_chi_fit(d, out, summary):
         r2 = fit.get("r2")
         ax.plot(xs, [x ** om for x in xs], "-", color="C0",
                 label="fit Ω = %.3f%s" % (om, "" if r2 is None else ", R² = %.3f" % r2))
-    ax.plot(xs, [x ** 0.55 for x in xs], "--", color="C3", label="Khalili & Khabbaz Ω = 0.55")
-    ax.set_xlim(0, 1.05)
+    # Tests below the air entry (s_e/s > 1, where the law gives χ = 1) are shown too.
+    ratios = [num(x["air_entry_ratio"]) for x in r]
+    x_max = max([1.05] + [v + 0.05 for v in ratios if v == v and v < 1e3])
+    ax.plot(xs + [x_max], [x ** 0.55 for x in xs] + [1.0], "--", color="C3",
+            label="Khalili & Khabbaz Ω = 0.55 (χ = 1 for s ≤ s_e)")
+    ax.set_xlim(0, x_max)
     ax.set_ylim(bottom=0)
     ax.set_xlabel("s_e / s [-]")
     ax.set_ylabel("χ from peak strength [-]")
