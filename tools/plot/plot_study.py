@@ -187,7 +187,7 @@ def fig_chi_fit(d, out, summary):
     ax.set_ylabel("χ from peak strength [-]")
     ax.set_title("χ = (s_e/s)^Ω (cf. paper Fig. 5)")
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=8, loc="center right")  # clear of the points near χ = 0 and the law at 1
     save(fig, os.path.join(out, "fig5_chi_fit.png"))
 
 
