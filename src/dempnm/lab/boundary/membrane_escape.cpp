@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 namespace dempnm::lab {
 namespace {
@@ -139,16 +140,18 @@ std::vector<std::int64_t> Membrane::particles_outside() const {
         r_max = std::max(r_max, r);
     const bool bounded = open_edges_ == 0 && z_high > z_low &&
                          winding_number(Vec3(axis.cx, axis.cy, 0.5 * (z_low + z_high))) > 0.5;
-    // Layers of two largest radii (at most 4,096 of them).
-    const double layer = std::max(2.0 * r_max, (z_high - z_low) / 4096.0);
-    RadialBound bound(axis.cx, axis.cy, z_low, bounded ? z_high : z_low, bounded ? layer : 1.0);
-    if (bounded)
+    std::optional<RadialBound> bound;
+    if (bounded) {
+        // Layers of two largest radii (at most 4,096 of them).
+        const double layer = std::max(2.0 * r_max, (z_high - z_low) / 4096.0);
+        bound.emplace(axis.cx, axis.cy, z_low, z_high, layer);
         for (const Facet& m : facets_) {
             Vec3 corners[4];
             for (int c = 0; c < m.n; ++c)
                 corners[c] = corner(m.corner[c], ps);
-            bound.add(corners, m.n);
+            bound->add(corners, m.n);
         }
+    }
     for (std::size_t k = 0; k < ps.size(); ++k) {
         if (on_surface[k])
             continue;
@@ -160,7 +163,7 @@ std::vector<std::int64_t> Membrane::particles_outside() const {
         const double dist = towards.norm();
         const Vec3 inner = dist > ps.radius[k] ? Vec3(x + ps.radius[k] / dist * towards)
                                                : Vec3(axis.cx, axis.cy, x.z());
-        if (bounded && inner.z() > z_low && inner.z() < z_high && bound.inside(inner))
+        if (bound && inner.z() > z_low && inner.z() < z_high && bound->inside(inner))
             continue;
         if (winding_number(inner) < 0.5)
             out.push_back(ps.id[k]);
