@@ -145,6 +145,11 @@ void add_specimen_test_options(CLI::App* cmd, const std::string& command,
     cmd->add_option("--suction", o->suction,
                     "matric suction [Pa]: the specimen is wetted at s (0: saturated, no capillary "
                     "force); without it the test is dry");
+    if (command == "triaxial")
+        cmd->add_option("--shared-consolidation", o->shared_consolidation,
+                        "a folder shared by tests of this specimen and case (a study's): the "
+                        "membrane's seating and the unloading to sigma_3, the same in every such "
+                        "test, are read from it when it holds them, else run and written there");
     cmd->callback([o, cmd, run] {
         o->has_suction = cmd->count("--suction") > 0;
         run(*o);
@@ -162,6 +167,7 @@ lab::SpecimenTestRun specimen_test_run(const SpecimenTestOptions& o) {
     run.quiet = o.c.quiet;
     run.has_suction = o.has_suction;
     run.suction = o.suction;
+    run.shared_consolidation = o.shared_consolidation;
     return run;
 }
 

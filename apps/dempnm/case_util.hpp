@@ -67,6 +67,7 @@ struct SpecimenTestOptions {
     std::string specimen;
     double suction = 0.0;
     bool has_suction = false;
+    std::string shared_consolidation; ///< triaxial only (lab::SpecimenTestRun)
 };
 /// Add the case options, --out, --quiet, --specimen and --suction of the test `command` to
 /// `cmd`; `run` is called with the parsed options.

@@ -7,7 +7,8 @@
 # equal to the contacts' Love–Weber radial stress at the end of consolidation; the "paper" preset
 # (α = 0.7 on the particle velocity) named in summary.json and refused with a conflicting key; the
 # box test (lateral_boundary = "box", side walls at σ3); the pore-pressure model under the
-# membrane at s = 10 kPa (net radial stress σ3, contacts σ3 + s); bad
+# membrane at s = 10 kPa (net radial stress σ3, contacts σ3 + s); the dry consolidation shared by
+# two tests through --shared-consolidation, each bit-identical to its own; bad
 # input (no
 # specimen checkpoint, sigma_3 <= 0, a strain target beyond the specimen) is refused with a clear
 # error and no run folder.
@@ -149,6 +150,28 @@ assert abs(sum(chi) / len(chi) - 1) < 0.1, ("mean chi in the shear", chi)
 PY
 expect_ok "triaxial pore pressure, membrane, 2 threads" triaxial tx.toml --specimen spec --suction 1e4 --set coupling.model=pore_pressure --out tw2 --threads 2 --quiet
 cmp -s tw/triaxial.csv tw2/triaxial.csv || fail "pore pressure under the membrane: 1 and 2 threads differ"
+
+# The shared dry consolidation (a study's tests: SpecimenTestRun::shared_consolidation). The first
+# test writes the membrane's seating and the unloading to sigma_3 to shared/; a test of the same
+# specimen and case at a suction reads them; each ends bit-identical to the test that ran its own
+# (t1, tw). A case with another sigma_3 is refused, naming the difference.
+expect_ok "shared consolidation, written" triaxial tx.toml --specimen spec --out sd --threads 2 --quiet --shared-consolidation shared
+[[ -s shared/dry_consolidation.checkpoint ]] || fail "shared consolidation: nothing written"
+cmp -s t1/triaxial.csv sd/triaxial.csv || fail "shared consolidation: the test that wrote it differs from t1"
+expect_ok "shared consolidation, read" triaxial tx.toml --specimen spec --suction 1e4 --set coupling.model=pore_pressure --out sw --threads 1 --shared-consolidation shared
+[[ $OUT == *"unloading to sigma_3 read from"* ]] || fail "shared consolidation: the wet test did not say it read it"$'\n'"$OUT"
+cmp -s tw/triaxial.csv sw/triaxial.csv || fail "shared consolidation: the test that read it differs from tw"
+/usr/bin/python3 - sd sw tw <<'PY' || fail "shared consolidation: summaries"
+import json, sys
+d, w, t = (json.load(open(p + "/summary.json"))["consolidation"] for p in sys.argv[1:])
+assert d["dry_part_from"] is None and t["dry_part_from"] is None, (d["dry_part_from"], t["dry_part_from"])
+assert w["dry_part_from"].endswith("shared/dry_consolidation.checkpoint"), w["dry_part_from"]
+assert w["dry_part_wall_seconds"] == d["dry_part_wall_seconds"] > 0, (w, d)
+for k in ["steps", "membrane_seating_steps", "membrane_seating_void_ratio", "void_ratio", "chi"]:
+    assert w[k] == t[k], (k, w[k], t[k])
+PY
+{ cat tx.toml; echo 'confining_stress = 12000.0'; } >tx12.toml
+expect_error "shared consolidation of another case" "dry_consolidation.checkpoint" "triaxial.confining_stress = 12000.0" -- triaxial tx12.toml --specimen spec --out bad8 --shared-consolidation shared
 
 # Kill a run once it has written a checkpoint along the shear, then rerun the same command: it
 # must say that it resumed, at that checkpoint's step, and end bit-identical to the uninterrupted

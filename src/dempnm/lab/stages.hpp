@@ -57,6 +57,9 @@ struct EquilibriumReport {
     bool reached = false; ///< the equilibrium criteria held (false: max_stage_steps ended it)
 };
 
+/// Called after every chunk of servo_to_equilibrium with the current report.
+using EquilibriumObserver = std::function<void(const dem::System&, const EquilibriumReport&)>;
+
 /// Servo the boundary to `target` and run until the stresses are on target, the unbalanced-force
 /// ratio is below the threshold and the volume is steady. "On target" holds for both platens:
 /// the servo drives the top one, and the fixed bottom one must carry the same stress (a mean
@@ -65,10 +68,10 @@ struct EquilibriumReport {
 /// after every chunk with the current report. `update` (may be empty) runs after every chunk
 /// before the servo and the measures: the water coupling's network update policy and fluid
 /// refresh, so that a wetting stage relaxes under the forces of the current geometry.
-EquilibriumReport servo_to_equilibrium(
-    dem::System& s, const SpecimenBoundary& boundary, const EquilibriumTarget& target,
-    std::int64_t chunk, std::int64_t max_steps, const std::string& stage,
-    const std::function<void(const dem::System&, const EquilibriumReport&)>& observe,
-    const std::function<void(dem::System&)>& update = {});
+EquilibriumReport servo_to_equilibrium(dem::System& s, const SpecimenBoundary& boundary,
+                                       const EquilibriumTarget& target, std::int64_t chunk,
+                                       std::int64_t max_steps, const std::string& stage,
+                                       const EquilibriumObserver& observe,
+                                       const std::function<void(dem::System&)>& update = {});
 
 } // namespace dempnm::lab

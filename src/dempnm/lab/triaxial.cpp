@@ -8,6 +8,7 @@
 #include "dempnm/core/progress.hpp"
 #include "dempnm/core/timer.hpp"
 #include "dempnm/dem/measure.hpp"
+#include "dempnm/io/archive.hpp"
 #include "dempnm/io/atomic_file.hpp"
 #include "dempnm/io/checkpoint.hpp"
 #include "dempnm/lab/specimen_test.hpp"
@@ -17,6 +18,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <sstream>
 
 namespace dempnm::lab {
 
@@ -44,16 +46,17 @@ static_assert(sizeof(TriaxialRow) == 17 * 8, "TriaxialRow changed: update its fi
 namespace detail {
 namespace {
 
-constexpr std::uint32_t state_version = 2;
+constexpr std::uint32_t state_version = 3; ///< 3 added dry_from and dry_seconds
 constexpr std::size_t row_bytes = 17 * 8;
 
-/// The shear state's fields (triaxial.state version 2) and the step it belongs to.
+/// The shear state's fields (triaxial.state version 3; a version-2 state, of an earlier run, has
+/// no shared dry consolidation) and the step it belongs to.
 template <class A> void fields(A& a, ShearState& s, std::int64_t& step) {
     std::uint32_t version = state_version;
     a("version", version);
     if constexpr (A::reading)
-        if (version != state_version)
-            a.fail("version " + std::to_string(version) + ", expected " +
+        if (version < 2 || version > state_version)
+            a.fail("version " + std::to_string(version) + ", expected 2 to " +
                    std::to_string(state_version));
     a("step", step);
     for (double* v : {&s.h0,
@@ -83,6 +86,10 @@ template <class A> void fields(A& a, ShearState& s, std::int64_t& step) {
     a.list("rows", s.rows, row_bytes, [&](TriaxialRow& r) { lab::fields(a, r); });
     a("membrane state", s.membrane);
     a("water state", s.water);
+    if (version >= 3) {
+        a("dry consolidation from", s.dry_from);
+        a("dry consolidation seconds", s.dry_seconds);
+    }
 }
 
 double fabric_anisotropy(const dem::System& s) {
@@ -224,12 +231,6 @@ void Triaxial::consolidate() {
     const double seating = prepared.control == dem::WallControl::servo
                                ? std::max(prepared.servo.target_stress, 0.0)
                                : 0.0;
-    const bool seat = membrane() && seating > (1.0 + p_.stress_tolerance) * p_.confining_stress;
-    if (membrane()) {
-        membrane_.set_pressure(seat ? seating : p_.confining_stress);
-        membrane_.attach(s_, SpecimenBoundary::bottom, SpecimenBoundary::top);
-    }
-    bind();
     EquilibriumTarget target;
     target.axial_stress = target.lateral_stress = p_.confining_stress;
     target.stress_tolerance = p_.stress_tolerance * p_.confining_stress;
@@ -245,21 +246,16 @@ void Triaxial::consolidate() {
                             " ufr=" + std::to_string(r.unbalanced_force_ratio) + " step " +
                             std::to_string(s.step_count));
     };
-    st_.seating_stress = seat ? seating : 0.0;
-    if (seat) {
-        EquilibriumTarget at_seating = target;
-        at_seating.axial_stress = at_seating.lateral_stress = seating;
-        at_seating.stress_tolerance = p_.stress_tolerance * seating;
-        const EquilibriumReport r =
-            servo_to_equilibrium(s_, boundary_, at_seating, p_.chunk, p_.max_steps,
-                                 "membrane seating at the preparation stress", observe);
-        st_.seating_steps = static_cast<double>(r.steps);
-        st_.seating_reached = r.reached ? 1.0 : 0.0;
-        st_.seating_void_ratio = r.volume / st_.solid_volume - 1.0;
-        membrane_.set_pressure(p_.confining_stress);
+    // The dry part is the same in every test of one specimen and case: a shared folder holds it
+    // once (SpecimenTestRun::shared_consolidation), and loading it continues bit for bit as the
+    // test that ran it went on (io/checkpoint.hpp).
+    EquilibriumReport eq;
+    if (!read_shared_dry(eq)) {
+        eq = dry_consolidation(target, seating, observe);
+        st_.dry_from.clear();
+        st_.dry_seconds = t.seconds();
+        write_shared_dry(eq);
     }
-    EquilibriumReport eq = servo_to_equilibrium(s_, boundary_, target, p_.chunk, p_.max_steps,
-                                                "isotropic unloading to sigma_3", observe);
     if (water_) {
         water_->attach(s_);
         pass_fluid_tension();
@@ -298,6 +294,133 @@ void Triaxial::consolidate() {
     st_.radial_rate = 0.5 * st_.strain_rate; // isochoric start: ε̇_r = ε̇_a / 2
     st_.last_cross_section = boundary_.cross_section(s_);
     start_shear();
+}
+
+/// The membrane's seating at the preparation stress `seating` (when above sigma_3) and the
+/// isotropic unloading to sigma_3: everything of the consolidation before the water attaches.
+EquilibriumReport Triaxial::dry_consolidation(const EquilibriumTarget& target, double seating,
+                                              const EquilibriumObserver& observe) {
+    const bool seat = membrane() && seating > (1.0 + p_.stress_tolerance) * p_.confining_stress;
+    if (membrane()) {
+        membrane_.set_pressure(seat ? seating : p_.confining_stress);
+        membrane_.attach(s_, SpecimenBoundary::bottom, SpecimenBoundary::top);
+    }
+    bind();
+    st_.seating_stress = seat ? seating : 0.0;
+    if (seat) {
+        EquilibriumTarget at_seating = target;
+        at_seating.axial_stress = at_seating.lateral_stress = seating;
+        at_seating.stress_tolerance = p_.stress_tolerance * seating;
+        const EquilibriumReport r =
+            servo_to_equilibrium(s_, boundary_, at_seating, p_.chunk, p_.max_steps,
+                                 "membrane seating at the preparation stress", observe);
+        st_.seating_steps = static_cast<double>(r.steps);
+        st_.seating_reached = r.reached ? 1.0 : 0.0;
+        st_.seating_void_ratio = r.volume / st_.solid_volume - 1.0;
+        membrane_.set_pressure(p_.confining_stress);
+    }
+    return servo_to_equilibrium(s_, boundary_, target, p_.chunk, p_.max_steps,
+                                "isotropic unloading to sigma_3", observe);
+}
+
+std::filesystem::path Triaxial::shared_dry_file() const {
+    return run_.shared_consolidation / "dry_consolidation.checkpoint";
+}
+
+/// The specimen (its checkpoint's size and FNV-1a 64 hash) and the case's dry parameters.
+std::string Triaxial::shared_dry_key() const {
+    const auto file = run_.specimen_dir / "specimen.checkpoint";
+    const std::string bytes = io::read_file_bytes(file, "specimen checkpoint");
+    char head[96];
+    std::snprintf(head, sizeof head, "specimen.checkpoint = %zu bytes, FNV-1a 64 %016llx\n",
+                  bytes.size(), static_cast<unsigned long long>(io::fnv1a64(bytes)));
+    return head + run_.dry_case;
+}
+
+namespace {
+
+constexpr std::uint32_t shared_dry_version = 1;
+
+/// The shared dry consolidation's state beside its System: the key it was made for, the seating
+/// and the unloading's report, its wall time and the membrane.
+template <class A>
+void shared_dry_fields(A& a, std::string& key, ShearState& st, EquilibriumReport& eq,
+                       std::string& membrane) {
+    std::uint32_t version = shared_dry_version;
+    a("version", version);
+    if constexpr (A::reading)
+        if (version != shared_dry_version)
+            a.fail("version " + std::to_string(version) + ", expected " +
+                   std::to_string(shared_dry_version));
+    a("key", key);
+    double reached = eq.reached ? 1.0 : 0.0;
+    for (double* v : {&st.seating_stress, &st.seating_steps, &st.seating_reached,
+                      &st.seating_void_ratio, &st.dry_seconds, &eq.axial_stress, &eq.lateral_stress,
+                      &eq.unbalanced_force_ratio, &eq.volume, &eq.bottom_axial_stress, &reached})
+        a("dry consolidation", *v);
+    eq.reached = reached > 0.5;
+    a("steps", eq.steps);
+    a("membrane state", membrane);
+}
+
+/// The first line where `a` and `b` differ, each side named, for the mismatch message.
+std::string first_difference(const std::string& here, const std::string& there) {
+    std::istringstream a(here), b(there);
+    std::string x, y;
+    while (true) {
+        const bool more_a = static_cast<bool>(std::getline(a, x));
+        const bool more_b = static_cast<bool>(std::getline(b, y));
+        if (!more_a && !more_b)
+            return "none";
+        if (!more_a || !more_b || x != y)
+            return "'" + (more_a ? x : std::string("(nothing)")) + "' here, '" +
+                   (more_b ? y : std::string("(nothing)")) + "' there";
+    }
+}
+
+} // namespace
+
+bool Triaxial::read_shared_dry(EquilibriumReport& eq) {
+    if (run_.shared_consolidation.empty() || !std::filesystem::exists(shared_dry_file()))
+        return false;
+    const std::string key = shared_dry_key();
+    std::string extra, stored_key, membrane_state;
+    // Into the test's own System, as a resume loads its checkpoint (the hooks are added below).
+    io::load_checkpoint(shared_dry_file(), s_, &extra);
+    ArchiveReader r(extra, shared_dry_file().string());
+    shared_dry_fields(r, stored_key, st_, eq, membrane_state);
+    r.expect_end();
+    if (stored_key != key)
+        throw InputError(shared_dry_file().string() +
+                         ": a dry consolidation of another specimen or other parameters (first "
+                         "difference: " +
+                         first_difference(key, stored_key) +
+                         "); remove it, or give this test another --shared-consolidation folder");
+    st_.dry_from = shared_dry_file().string();
+    if (membrane()) {
+        membrane_.load_state(membrane_state);
+        membrane_.reattach(s_, SpecimenBoundary::bottom, SpecimenBoundary::top);
+    }
+    bind();
+    boundary_.update_areas(s_);
+    if (!run_.quiet)
+        std::fprintf(stderr,
+                     "consolidation: the membrane's seating and the unloading to sigma_3 "
+                     "read from %s (step %lld)\n",
+                     shared_dry_file().c_str(), static_cast<long long>(s_.step_count));
+    return true;
+}
+
+void Triaxial::write_shared_dry(const EquilibriumReport& eq) const {
+    if (run_.shared_consolidation.empty())
+        return;
+    std::string key = shared_dry_key(), membrane_state = membrane() ? membrane_.save_state() : "";
+    ShearState st = st_;
+    EquilibriumReport report = eq;
+    ArchiveWriter w;
+    shared_dry_fields(w, key, st, report, membrane_state);
+    io::ensure_directory(run_.shared_consolidation);
+    io::save_checkpoint(shared_dry_file(), s_, w.take());
 }
 
 void Triaxial::start_shear() {
@@ -437,6 +560,14 @@ void Triaxial::shear() {
 }
 
 } // namespace detail
+
+std::string dry_consolidation_case(const ParamSet& params) {
+    std::string lines;
+    for (const ParamSpec& spec : params.schema())
+        if (spec.key.rfind("coupling.", 0) != 0)
+            lines += spec.key + " = " + params.value_toml(spec.key) + "\n";
+    return lines;
+}
 
 void check_triaxial(const TriaxialParams& p, const TriaxialRun& run) {
     const dem::System s = read_prepared_specimen(run.specimen_dir);

@@ -150,6 +150,12 @@ using TriaxialRun = SpecimenTestRun;
 /// ParaView series; returns the summary. `water` may be nullptr (dry).
 io::JsonObject run_triaxial(const TriaxialParams& p, const TriaxialRun& run, WaterCoupling* water);
 
+/// The lines "key = value" of every parameter of `params` outside the water coupling's
+/// [coupling] section: what a triaxial test's dry consolidation depends on besides its specimen
+/// (the water attaches after it), so the tests of a study, one case at several suctions, share it
+/// (SpecimenTestRun::shared_consolidation).
+std::string dry_consolidation_case(const ParamSet& params);
+
 /// Check the inputs only (what --check does): throws InputError on the first problem.
 void check_triaxial(const TriaxialParams& p, const TriaxialRun& run);
 

@@ -1,10 +1,11 @@
 #pragma once
 // The triaxial test as an Experiment (lab/experiment.hpp): its state and its stages (inside
 // lab/: triaxial.cpp the script, triaxial_summary.cpp its summary and snapshots).
-#include "dempnm/lab/boundary/membrane.hpp"
 #include "dempnm/io/vtk.hpp"
-#include "dempnm/lab/experiment.hpp"
+#include "dempnm/lab/boundary/membrane.hpp"
 #include "dempnm/lab/boundary/specimen_boundary.hpp"
+#include "dempnm/lab/experiment.hpp"
+#include "dempnm/lab/stages.hpp"
 #include "dempnm/lab/triaxial.hpp"
 
 #include <string>
@@ -26,6 +27,10 @@ struct ShearState {
     double radial_rate = 0, last_cross_section = 0; ///< affine damping reference (shear)
     std::vector<TriaxialRow> rows;
     std::string membrane, water;
+    /// The dry consolidation (seating and unloading): the shared file it was read from (empty:
+    /// run by this test), and its wall time where it ran [s] (state version 3).
+    std::string dry_from;
+    double dry_seconds = 0;
 };
 
 class Triaxial final : public Experiment {
@@ -51,6 +56,12 @@ class Triaxial final : public Experiment {
     double axial_strain() const { return (st_.h0 - boundary_.height(s_)) / st_.h0; }
     TriaxialRow measure();
     void consolidate();
+    EquilibriumReport dry_consolidation(const EquilibriumTarget& target, double seating,
+                                        const EquilibriumObserver& observe);
+    std::filesystem::path shared_dry_file() const;
+    std::string shared_dry_key() const;
+    bool read_shared_dry(EquilibriumReport& eq);
+    void write_shared_dry(const EquilibriumReport& eq) const;
     void start_shear();
     void set_damping_reference();
     void follow_radial_rate(std::int64_t steps);

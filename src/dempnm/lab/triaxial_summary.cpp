@@ -46,7 +46,13 @@ io::JsonObject Triaxial::summary(double seconds) const {
         .add("membrane_seating_equilibrium_reached", st_.seating_reached > 0.5)
         .add("membrane_seating_void_ratio", st_.seating_void_ratio)
         .add("volume_m3", st_.v0)
+        .add("dry_part_wall_seconds", st_.dry_seconds)
         .add("stress_partition_error", stress_partition_error(c));
+    // The seating and the unloading: read from a shared folder (the path), or run here (null).
+    if (st_.dry_from.empty())
+        cons.add_null("dry_part_from");
+    else
+        cons.add("dry_part_from", st_.dry_from);
     io::JsonObject j;
     j.add("preset", p_.preset);
     if (p_.preset == "paper") {

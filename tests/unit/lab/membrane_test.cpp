@@ -192,6 +192,33 @@ TEST(Membrane, StateRoundTripKeepsTheTopology) {
     EXPECT_THROW(b.load_state(a.save_state().substr(0, 20)), InputError);
 }
 
+TEST(Membrane, StateKeepsTheLastForcesSoALoadedStateMeasuresAsTheSavedOne) {
+    // Between two steps the measures read the last step's forces, computed before the particles
+    // moved. A state loaded and reattached there (a shared consolidation, a resume) measures
+    // the same, bit for bit, not the forces at the moved positions.
+    dem::System s = make_lattice(5, 6, 10e-6);
+    lab::Membrane a(lab::MembraneParams{});
+    a.attach(s, 0, 1);
+    for (Vec3& x : s.particles.position) { // the step's update after the forces
+        x.x() *= 1.002;
+        x.y() *= 0.999;
+    }
+    lab::Membrane b(lab::MembraneParams{});
+    b.load_state(a.save_state());
+    dem::System s2 = s;
+    s2.clear_hooks();
+    b.reattach(s2, 0, 1);
+    EXPECT_EQ(b.lateral_stress(), a.lateral_stress());
+    EXPECT_EQ(b.total_force(), a.total_force());
+    EXPECT_TRUE(b.love_weber_moment() == a.love_weber_moment());
+    // A fresh attach at the moved positions computes other forces: the check can fail.
+    lab::Membrane c(lab::MembraneParams{});
+    dem::System s3 = s;
+    s3.clear_hooks();
+    c.attach(s3, 0, 1);
+    EXPECT_NE(c.lateral_stress(), a.lateral_stress());
+}
+
 TEST(Membrane, IsotropicEquilibriumGivesLoveWeberRadialStressEqualToThePressure) {
     // A frictionless cubic lattice of touching spheres held by the membrane and two servo
     // platens at the same stress: straight force chains, equilibrium in a few thousand steps.

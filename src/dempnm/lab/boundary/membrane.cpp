@@ -51,8 +51,11 @@ void Membrane::reattach(dem::System& s, std::size_t bottom, std::size_t top) {
     bottom_ = bottom;
     top_ = top;
     s.add_hook(this);
-    if (!facets_.empty())
-        compute_forces(s.particles); // the measures are valid before the first step
+    // The measures are valid before the first step: the saved state's forces, or forces at the
+    // current positions.
+    if (!facets_.empty() && !forces_loaded_)
+        compute_forces(s.particles);
+    forces_loaded_ = false;
 }
 
 void Membrane::place_failsafe() {
@@ -306,11 +309,12 @@ std::vector<std::vector<Vec3>> Membrane::facet_polygons() const {
 
 std::string Membrane::save_state() const {
     std::string b;
-    // Version 2: no water; 5: the fluid tension, its gain and its gradient follow (3, the
-    // tension alone, and 4, with the gain, are still read).
-    const bool water = fluid_tension_ != 0.0 || fluid_gain_ != 1.0 || fluid_gradient_[0] != 0.0 ||
-                       fluid_gradient_[1] != 0.0;
-    put(b, std::uint32_t{water ? 5u : 2u});
+    // Version 6: the fluid tension, its gain and its gradient, then the last step's vertex
+    // forces and the pressure they were computed with, which the measures between two steps
+    // read (lateral_stress, love_weber_moment): a state loaded before any step measures as the
+    // one saved. Versions 2 (no water), 3 (the tension alone), 4 (with its gain) and 5 (with its
+    // gradient) are still read; their forces are zero until the next step.
+    put(b, std::uint32_t{6});
     put(b, p_.pressure);
     put(b, static_cast<std::uint64_t>(vertex_id_.size()));
     for (std::size_t k = 0; k < vertex_id_.size(); ++k) {
@@ -333,21 +337,24 @@ std::string Membrane::save_state() const {
     for (std::int64_t id : escaped_)
         put(b, id);
     put(b, scale_);
-    if (water) { // version 5
-        put(b, fluid_tension_);
-        put(b, fluid_gain_);
-        put(b, fluid_gradient_[0]);
-        put(b, fluid_gradient_[1]);
-    }
+    put(b, fluid_tension_);
+    put(b, fluid_gain_);
+    put(b, fluid_gradient_[0]);
+    put(b, fluid_gradient_[1]);
+    put(b, force_pressure_);
+    put(b, static_cast<std::uint64_t>(vertex_force_.size()));
+    for (const Vec3& f : vertex_force_)
+        for (int c = 0; c < 3; ++c)
+            put(b, f[c]);
     return b;
 }
 
 void Membrane::load_state(const std::string& b) {
     std::size_t at = 0;
     const auto version = get<std::uint32_t>(b, at);
-    if (version < 2 || version > 5)
+    if (version < 2 || version > 6)
         throw InputError("membrane state: unknown version " + std::to_string(version) +
-                         " (expected 2 to 5)");
+                         " (expected 2 to 6)");
     p_.pressure = get<double>(b, at);
     const auto nv = get<std::uint64_t>(b, at);
     vertex_id_.resize(nv);
@@ -389,11 +396,21 @@ void Membrane::load_state(const std::string& b) {
         fluid_gradient_[0] = get<double>(b, at);
         fluid_gradient_[1] = get<double>(b, at);
     }
+    vertex_force_.assign(nv, Vec3::Zero());
+    force_pressure_ = 0.0;
+    forces_loaded_ = version >= 6;
+    if (version >= 6) {
+        force_pressure_ = get<double>(b, at);
+        if (get<std::uint64_t>(b, at) != nv)
+            throw InputError("membrane state: the vertex forces do not match the vertices");
+        for (Vec3& f : vertex_force_)
+            for (int c = 0; c < 3; ++c)
+                f[c] = get<double>(b, at);
+    }
     if (at != b.size())
         throw InputError("membrane state: " + std::to_string(b.size() - at) + " trailing bytes");
     build_edges();
     resolve();
-    vertex_force_.assign(nv, Vec3::Zero());
 }
 
 } // namespace dempnm::lab

@@ -234,9 +234,12 @@ class Membrane final : public dem::ForceHook {
     double mean_radius_ = 0.0;
     /// A_d / A of the offset correction, refreshed between chunks (refresh_scale).
     double scale_ = 1.0;
-    /// The pressure (+ gain × fluid tension) of the last computed forces (scratch: recomputed
-    /// each step).
+    /// The pressure (+ gain × fluid tension) of the last computed forces (recomputed each step;
+    /// saved with them, so that the measures of a loaded state are those of the saved one).
     double force_pressure_ = 0.0;
+    /// load_state restored the last step's forces: reattach keeps them instead of computing
+    /// forces at the loaded (end-of-step) positions.
+    bool forces_loaded_ = false;
     double fluid_tension_ = 0.0;
     double fluid_gain_ = 1.0;
     std::array<double, 2> fluid_gradient_{0.0, 0.0};

@@ -171,12 +171,21 @@ struct Commands {
     std::string exe;
     std::filesystem::path case_file;
 
+    /// The tests share their dry consolidation (the membrane's seating and the unloading to
+    /// sigma_3, before the water attaches): the first to run writes it here, the others read it.
+    std::filesystem::path shared_consolidation() const { return f.dir / "consolidation"; }
+    bool shared_consolidation_written() const {
+        std::error_code ec;
+        return std::filesystem::exists(shared_consolidation() / "dry_consolidation.checkpoint", ec);
+    }
+
     std::vector<std::string> test(const Test& t) const {
         std::vector<std::string> argv{exe, "triaxial", case_file.string()};
         for (const std::string& a :
              {std::string("--specimen"), f.specimen.string(), std::string("--suction"),
               number_arg(t.suction), std::string("--out"), t.dir.string(), std::string("--threads"),
-              std::to_string(setup.threads), std::string("--quiet")})
+              std::to_string(setup.threads), std::string("--shared-consolidation"),
+              shared_consolidation().string(), std::string("--quiet")})
             argv.push_back(a);
         if (!t.model.empty()) {
             argv.push_back("--set");
@@ -296,8 +305,11 @@ std::vector<std::string> run_tests(std::vector<Test>& tests, const Commands& cmd
     std::size_t next = 0, running = 0, finished = 0;
     Timer stage;
     while (true) {
+        // Until the first test has written the shared dry consolidation, it runs alone (so
+        // that the others read it rather than each run it); a first test that fails before
+        // writing it leaves the next one to run alone.
         while (stop_requested() == 0 && running < static_cast<std::size_t>(s.jobs) &&
-               next < tests.size()) {
+               next < tests.size() && (running == 0 || cmd.shared_consolidation_written())) {
             Test& t = tests[next++];
             if (t.done)
                 continue;
