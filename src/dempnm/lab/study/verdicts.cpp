@@ -46,6 +46,17 @@ std::vector<Verdict> verdicts(const std::vector<StudyTest>& tests, const StudyAn
         if (enough && !interior)
             for (std::size_t i = 1; i < last; ++i)
                 end_within_noise = end_within_noise || qmax - q(i) <= margin(i);
+        // Where the maximum can lie: at the tests within the noise of it. The paper puts it at
+        // 30–50 kPa; where every test there lies below it by more than the noise, it lies
+        // elsewhere, wherever that is (a maximum at an end, say, within the noise of its
+        // neighbour: unresolved where, but not at 30–50 kPa).
+        bool band_tested = false, band_possible = false;
+        for (std::size_t i = 0; i < tests.size(); ++i)
+            if (tests[i].suction >= 30 * kPa && tests[i].suction <= 50 * kPa) {
+                band_tested = true;
+                band_possible = band_possible || qmax - q(i) <= margin(i);
+            }
+        const bool elsewhere = enough && band_tested && !band_possible;
         double noise = 0.0;
         for (const auto& t : tests)
             noise = std::max(noise, or_zero(t.deviator_stress_noise));
@@ -55,11 +66,18 @@ std::vector<Verdict> verdicts(const std::vector<StudyTest>& tests, const StudyAn
                       (resolved   ? ", above both ends by more than the noise"
                        : interior ? ", above the ends by less than the noise"
                                   : ", not an interior maximum") +
+                      (elsewhere && !resolved
+                           ? ", above every test at 30–50 kPa by more than the noise"
+                           : "") +
                       "; q noise up to ±" + show(noise / kPa, "%.1f") + " kPa",
                   "maximum at 30–50 kPa, above the strength at the smallest and the largest "
-                  "suction by more than 2 √(σ_max² + σ_end²) (σ: each test's q noise)"};
+                  "suction by more than 2 √(σ_max² + σ_end²) (σ: each test's q noise); not "
+                  "reproduced either where every test at 30–50 kPa lies below the largest "
+                  "strength by more than that"};
         if (resolved)
             d.set(smax >= 30 * kPa && smax <= 50 * kPa);
+        else if (elsewhere)
+            d.set(false);
         else if ((interior || end_within_noise) || !enough)
             d.outcome = Outcome::unresolved;
         else
