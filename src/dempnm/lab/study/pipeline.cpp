@@ -307,9 +307,15 @@ std::vector<std::string> run_tests(std::vector<Test>& tests, const Commands& cmd
     while (true) {
         // Until the first test has written the shared dry consolidation, it runs alone (so
         // that the others read it rather than each run it); a first test that fails before
-        // writing it leaves the next one to run alone.
+        // writing it leaves the next one to run alone. A test resumed from its checkpoint is past
+        // its consolidation and writes nothing: nothing waits for it.
+        const auto writing = [&] {
+            return !cmd.shared_consolidation_written() &&
+                   std::any_of(tests.begin(), tests.end(),
+                               [](const Test& t) { return t.pid >= 0 && !t.resumed; });
+        };
         while (stop_requested() == 0 && running < static_cast<std::size_t>(s.jobs) &&
-               next < tests.size() && (running == 0 || cmd.shared_consolidation_written())) {
+               next < tests.size() && !writing()) {
             Test& t = tests[next++];
             if (t.done)
                 continue;
