@@ -172,6 +172,8 @@ for k in ["steps", "membrane_seating_steps", "membrane_seating_void_ratio", "voi
 PY
 { cat tx.toml; echo 'confining_stress = 12000.0'; } >tx12.toml
 expect_error "shared consolidation of another case" "dry_consolidation.checkpoint" "triaxial.confining_stress = 12000.0" -- triaxial tx12.toml --specimen spec --out bad8 --shared-consolidation shared
+[[ -e bad8 ]] && fail "shared consolidation of another case: bad8 was created"
+expect_error "shared consolidation of another case, --check" "triaxial.confining_stress = 12000.0" -- triaxial tx12.toml --specimen spec --shared-consolidation shared --check
 
 # Kill a run once it has written a checkpoint along the shear, then rerun the same command: it
 # must say that it resumed, at that checkpoint's step, and end bit-identical to the uninterrupted

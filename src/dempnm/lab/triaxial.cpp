@@ -323,23 +323,23 @@ EquilibriumReport Triaxial::dry_consolidation(const EquilibriumTarget& target, d
                                 "isotropic unloading to sigma_3", observe);
 }
 
-std::filesystem::path Triaxial::shared_dry_file() const {
-    return run_.shared_consolidation / "dry_consolidation.checkpoint";
+namespace {
+
+constexpr std::uint32_t shared_dry_version = 1;
+
+std::filesystem::path shared_dry_file(const SpecimenTestRun& run) {
+    return run.shared_consolidation / "dry_consolidation.checkpoint";
 }
 
 /// The specimen (its checkpoint's size and FNV-1a 64 hash) and the case's dry parameters.
-std::string Triaxial::shared_dry_key() const {
-    const auto file = run_.specimen_dir / "specimen.checkpoint";
+std::string shared_dry_key(const SpecimenTestRun& run) {
+    const auto file = run.specimen_dir / "specimen.checkpoint";
     const std::string bytes = io::read_file_bytes(file, "specimen checkpoint");
     char head[96];
     std::snprintf(head, sizeof head, "specimen.checkpoint = %zu bytes, FNV-1a 64 %016llx\n",
                   bytes.size(), static_cast<unsigned long long>(io::fnv1a64(bytes)));
-    return head + run_.dry_case;
+    return head + run.dry_case;
 }
-
-namespace {
-
-constexpr std::uint32_t shared_dry_version = 1;
 
 /// The shared dry consolidation's state beside its System: the key it was made for, the seating
 /// and the unloading's report, its wall time and the membrane.
@@ -378,25 +378,47 @@ std::string first_difference(const std::string& here, const std::string& there) 
     }
 }
 
-} // namespace
-
-bool Triaxial::read_shared_dry(EquilibriumReport& eq) {
-    if (run_.shared_consolidation.empty() || !std::filesystem::exists(shared_dry_file()))
-        return false;
-    const std::string key = shared_dry_key();
-    std::string extra, stored_key, membrane_state;
-    // Into the test's own System, as a resume loads its checkpoint (the hooks are added below).
-    io::load_checkpoint(shared_dry_file(), s_, &extra);
-    ArchiveReader r(extra, shared_dry_file().string());
-    shared_dry_fields(r, stored_key, st_, eq, membrane_state);
-    r.expect_end();
-    if (stored_key != key)
-        throw InputError(shared_dry_file().string() +
+/// InputError unless the shared dry consolidation `file` was made for `key`.
+void require_key(const std::filesystem::path& file, const std::string& key,
+                 const std::string& stored) {
+    if (stored != key)
+        throw InputError(file.string() +
                          ": a dry consolidation of another specimen or other parameters (first "
                          "difference: " +
-                         first_difference(key, stored_key) +
+                         first_difference(key, stored) +
                          "); remove it, or give this test another --shared-consolidation folder");
-    st_.dry_from = shared_dry_file().string();
+}
+
+} // namespace
+
+void check_shared_dry(const SpecimenTestRun& run) {
+    const auto file = shared_dry_file(run);
+    if (run.shared_consolidation.empty() || !std::filesystem::exists(file))
+        return;
+    dem::System s;
+    std::string extra, stored, membrane_state;
+    io::load_checkpoint(file, s, &extra);
+    ArchiveReader r(extra, file.string());
+    ShearState st;
+    EquilibriumReport eq;
+    shared_dry_fields(r, stored, st, eq, membrane_state);
+    r.expect_end();
+    require_key(file, shared_dry_key(run), stored);
+}
+
+bool Triaxial::read_shared_dry(EquilibriumReport& eq) {
+    const auto file = shared_dry_file(run_);
+    if (run_.shared_consolidation.empty() || !std::filesystem::exists(file))
+        return false;
+    const std::string key = shared_dry_key(run_);
+    std::string extra, stored_key, membrane_state;
+    // Into the test's own System, as a resume loads its checkpoint (the hooks are added below).
+    io::load_checkpoint(file, s_, &extra);
+    ArchiveReader r(extra, file.string());
+    shared_dry_fields(r, stored_key, st_, eq, membrane_state);
+    r.expect_end();
+    require_key(file, key, stored_key);
+    st_.dry_from = file.string();
     if (membrane()) {
         membrane_.load_state(membrane_state);
         membrane_.reattach(s_, SpecimenBoundary::bottom, SpecimenBoundary::top);
@@ -407,20 +429,21 @@ bool Triaxial::read_shared_dry(EquilibriumReport& eq) {
         std::fprintf(stderr,
                      "consolidation: the membrane's seating and the unloading to sigma_3 "
                      "read from %s (step %lld)\n",
-                     shared_dry_file().c_str(), static_cast<long long>(s_.step_count));
+                     file.c_str(), static_cast<long long>(s_.step_count));
     return true;
 }
 
 void Triaxial::write_shared_dry(const EquilibriumReport& eq) const {
     if (run_.shared_consolidation.empty())
         return;
-    std::string key = shared_dry_key(), membrane_state = membrane() ? membrane_.save_state() : "";
+    std::string key = shared_dry_key(run_),
+                membrane_state = membrane() ? membrane_.save_state() : "";
     ShearState st = st_;
     EquilibriumReport report = eq;
     ArchiveWriter w;
     shared_dry_fields(w, key, st, report, membrane_state);
     io::ensure_directory(run_.shared_consolidation);
-    io::save_checkpoint(shared_dry_file(), s_, w.take());
+    io::save_checkpoint(shared_dry_file(run_), s_, w.take());
 }
 
 void Triaxial::start_shear() {
@@ -585,6 +608,8 @@ void check_triaxial(const TriaxialParams& p, const TriaxialRun& run) {
     if (box && run.has_suction)
         throw InputError("triaxial.lateral_boundary = \"box\" with --suction: the box test is dry "
                          "only (the water coupling needs a cylindrical specimen)");
+    // A shared dry consolidation of another specimen or case is refused before any work.
+    detail::check_shared_dry(run);
     // The sheared specimen must stay at least 5 largest diameters high.
     const double h = b.height(s);
     const double limit = largest_axial_strain(s);

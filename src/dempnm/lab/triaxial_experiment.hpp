@@ -33,6 +33,10 @@ struct ShearState {
     double dry_seconds = 0;
 };
 
+/// InputError when run.shared_consolidation holds a dry consolidation made for another specimen
+/// or other case keys (run.dry_case); nothing when it holds none.
+void check_shared_dry(const SpecimenTestRun& run);
+
 class Triaxial final : public Experiment {
   public:
     Triaxial(const TriaxialParams& p, const TriaxialRun& run, WaterCoupling* water);
@@ -58,8 +62,6 @@ class Triaxial final : public Experiment {
     void consolidate();
     EquilibriumReport dry_consolidation(const EquilibriumTarget& target, double seating,
                                         const EquilibriumObserver& observe);
-    std::filesystem::path shared_dry_file() const;
-    std::string shared_dry_key() const;
     bool read_shared_dry(EquilibriumReport& eq);
     void write_shared_dry(const EquilibriumReport& eq) const;
     void start_shear();
