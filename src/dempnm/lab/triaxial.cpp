@@ -389,6 +389,19 @@ void require_key(const std::filesystem::path& file, const std::string& key,
                          "); remove it, or give this test another --shared-consolidation folder");
 }
 
+/// Load the shared dry consolidation `file` into `s`, `st` (the seating's figures, the dry part's
+/// wall time) and `eq`; returns its membrane state. InputError unless it was made for `key`.
+std::string load_shared_dry(const std::filesystem::path& file, const std::string& key,
+                            dem::System& s, ShearState& st, EquilibriumReport& eq) {
+    std::string extra, stored, membrane;
+    io::load_checkpoint(file, s, &extra);
+    ArchiveReader r(extra, file.string());
+    shared_dry_fields(r, stored, st, eq, membrane);
+    r.expect_end();
+    require_key(file, key, stored);
+    return membrane;
+}
+
 } // namespace
 
 void check_shared_dry(const SpecimenTestRun& run) {
@@ -396,28 +409,17 @@ void check_shared_dry(const SpecimenTestRun& run) {
     if (run.shared_consolidation.empty() || !std::filesystem::exists(file))
         return;
     dem::System s;
-    std::string extra, stored, membrane_state;
-    io::load_checkpoint(file, s, &extra);
-    ArchiveReader r(extra, file.string());
     ShearState st;
     EquilibriumReport eq;
-    shared_dry_fields(r, stored, st, eq, membrane_state);
-    r.expect_end();
-    require_key(file, shared_dry_key(run), stored);
+    (void)load_shared_dry(file, shared_dry_key(run), s, st, eq);
 }
 
 bool Triaxial::read_shared_dry(EquilibriumReport& eq) {
     const auto file = shared_dry_file(run_);
     if (run_.shared_consolidation.empty() || !std::filesystem::exists(file))
         return false;
-    const std::string key = shared_dry_key(run_);
-    std::string extra, stored_key, membrane_state;
     // Into the test's own System, as a resume loads its checkpoint (the hooks are added below).
-    io::load_checkpoint(file, s_, &extra);
-    ArchiveReader r(extra, file.string());
-    shared_dry_fields(r, stored_key, st_, eq, membrane_state);
-    r.expect_end();
-    require_key(file, key, stored_key);
+    const std::string membrane_state = load_shared_dry(file, shared_dry_key(run_), s_, st_, eq);
     st_.dry_from = file.string();
     if (membrane()) {
         membrane_.load_state(membrane_state);
