@@ -22,7 +22,8 @@ void run_triaxial_command(const SpecimenTestOptions& o) {
     lab::apply_triaxial_preset(params); // run.toml records the preset's values
     const lab::TriaxialParams tp = lab::triaxial_params(params);
     lab::SpecimenTestRun run = specimen_test_run(o);
-    run.dry_case = lab::dry_consolidation_case(params);
+    if (!run.shared_consolidation.empty())
+        run.dry_key = lab::dry_consolidation_key(params, run.specimen_dir);
     const auto water = specimen_test_water(params, o, tp.lateral_boundary == "membrane");
     lab::check_triaxial(tp, run);
     if (o.c.check) {

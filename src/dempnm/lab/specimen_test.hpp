@@ -23,11 +23,11 @@ struct SpecimenTestRun {
     /// A folder that the tests of one specimen and one case share (a study's tests, which differ
     /// in their suction only; empty: none). The triaxial's dry consolidation (the membrane's
     /// seating and the unloading to sigma_3, before the water attaches) is read from it when it
-    /// holds one of the same specimen and `dry_case`, else run and written there.
+    /// holds one made for `dry_key`, else run and written there.
     std::filesystem::path shared_consolidation;
-    /// What the dry consolidation depends on besides the specimen: every parameter of the case
-    /// outside [coupling], one "key = value" line each (lab::dry_consolidation_case).
-    std::string dry_case;
+    /// What the dry consolidation depends on (lab::dry_consolidation_key): the specimen and every
+    /// case key outside [coupling]. Set with shared_consolidation.
+    std::string dry_key;
 };
 
 /// The System of `dir`/specimen.checkpoint; InputError naming --specimen when there is none.

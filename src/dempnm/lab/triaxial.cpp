@@ -331,16 +331,6 @@ std::filesystem::path shared_dry_file(const SpecimenTestRun& run) {
     return run.shared_consolidation / "dry_consolidation.checkpoint";
 }
 
-/// The specimen (its checkpoint's size and FNV-1a 64 hash) and the case's dry parameters.
-std::string shared_dry_key(const SpecimenTestRun& run) {
-    const auto file = run.specimen_dir / "specimen.checkpoint";
-    const std::string bytes = io::read_file_bytes(file, "specimen checkpoint");
-    char head[96];
-    std::snprintf(head, sizeof head, "specimen.checkpoint = %zu bytes, FNV-1a 64 %016llx\n",
-                  bytes.size(), static_cast<unsigned long long>(io::fnv1a64(bytes)));
-    return head + run.dry_case;
-}
-
 /// The shared dry consolidation's state beside its System: the key it was made for, the seating
 /// and the unloading's report, its wall time and the membrane.
 template <class A>
@@ -411,7 +401,7 @@ void check_shared_dry(const SpecimenTestRun& run) {
     dem::System s;
     ShearState st;
     EquilibriumReport eq;
-    (void)load_shared_dry(file, shared_dry_key(run), s, st, eq);
+    (void)load_shared_dry(file, run.dry_key, s, st, eq);
 }
 
 bool Triaxial::read_shared_dry(EquilibriumReport& eq) {
@@ -419,8 +409,9 @@ bool Triaxial::read_shared_dry(EquilibriumReport& eq) {
     if (run_.shared_consolidation.empty() || !std::filesystem::exists(file))
         return false;
     // Into the test's own System, as a resume loads its checkpoint (the hooks are added below).
-    const std::string membrane_state = load_shared_dry(file, shared_dry_key(run_), s_, st_, eq);
+    const std::string membrane_state = load_shared_dry(file, run_.dry_key, s_, st_, eq);
     st_.dry_from = file.string();
+    // As restore() does, before the water (which attaches after the dry part).
     if (membrane()) {
         membrane_.load_state(membrane_state);
         membrane_.reattach(s_, SpecimenBoundary::bottom, SpecimenBoundary::top);
@@ -438,8 +429,7 @@ bool Triaxial::read_shared_dry(EquilibriumReport& eq) {
 void Triaxial::write_shared_dry(const EquilibriumReport& eq) const {
     if (run_.shared_consolidation.empty())
         return;
-    std::string key = shared_dry_key(run_),
-                membrane_state = membrane() ? membrane_.save_state() : "";
+    std::string key = run_.dry_key, membrane_state = membrane() ? membrane_.save_state() : "";
     ShearState st = st_;
     EquilibriumReport report = eq;
     ArchiveWriter w;
@@ -586,8 +576,14 @@ void Triaxial::shear() {
 
 } // namespace detail
 
-std::string dry_consolidation_case(const ParamSet& params) {
-    std::string lines;
+std::string dry_consolidation_key(const ParamSet& params,
+                                  const std::filesystem::path& specimen_dir) {
+    const std::string bytes =
+        io::read_file_bytes(specimen_dir / "specimen.checkpoint", "specimen checkpoint");
+    char head[96];
+    std::snprintf(head, sizeof head, "specimen.checkpoint = %zu bytes, FNV-1a 64 %016llx\n",
+                  bytes.size(), static_cast<unsigned long long>(io::fnv1a64(bytes)));
+    std::string lines = head;
     for (const ParamSpec& spec : params.schema())
         if (spec.key.rfind("coupling.", 0) != 0)
             lines += spec.key + " = " + params.value_toml(spec.key) + "\n";

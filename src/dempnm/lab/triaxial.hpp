@@ -150,11 +150,13 @@ using TriaxialRun = SpecimenTestRun;
 /// ParaView series; returns the summary. `water` may be nullptr (dry).
 io::JsonObject run_triaxial(const TriaxialParams& p, const TriaxialRun& run, WaterCoupling* water);
 
-/// The lines "key = value" of every parameter of `params` outside the water coupling's
-/// [coupling] section: what a triaxial test's dry consolidation depends on besides its specimen
-/// (the water attaches after it), so the tests of a study, one case at several suctions, share it
-/// (SpecimenTestRun::shared_consolidation).
-std::string dry_consolidation_case(const ParamSet& params);
+/// What a triaxial test's dry consolidation depends on: a line naming the specimen (the size and
+/// FNV-1a 64 hash of `specimen_dir`/specimen.checkpoint), then "key = value" for every parameter
+/// of `params` outside the water coupling's [coupling] section (the water attaches after it).
+/// So the tests of a study, one case at several suctions, share it
+/// (SpecimenTestRun::shared_consolidation, SpecimenTestRun::dry_key).
+std::string dry_consolidation_key(const ParamSet& params,
+                                  const std::filesystem::path& specimen_dir);
 
 /// Check the inputs only (what --check does): throws InputError on the first problem.
 void check_triaxial(const TriaxialParams& p, const TriaxialRun& run);

@@ -34,7 +34,7 @@ struct ShearState {
 };
 
 /// InputError when run.shared_consolidation holds a dry consolidation made for another specimen
-/// or other case keys (run.dry_case); nothing when it holds none.
+/// or other case keys (run.dry_key); nothing when it holds none.
 void check_shared_dry(const SpecimenTestRun& run);
 
 class Triaxial final : public Experiment {
