@@ -311,8 +311,11 @@ inline void quad(const PairKernelArgs& g, std::size_t k, std::size_t count) {
 
 template <bool Cap> void avx2_groups(const PairKernelArgs& g, std::size_t first, std::size_t last) {
     std::size_t k = first;
-    for (; k + 4 <= last; k += 4)
+    for (; k + 4 <= last; k += 4) {
+        if (k + partner_prefetch_distance + 4 <= last)
+            prefetch_partners(g, k + partner_prefetch_distance, 4);
         quad<Cap, true>(g, k, 4);
+    }
     if (k < last)
         quad<Cap, false>(g, k, last - k);
 }

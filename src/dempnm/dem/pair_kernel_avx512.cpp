@@ -125,6 +125,8 @@ void avx512_groups(const PairKernelArgs& g, std::size_t first, std::size_t last)
         const std::size_t live_count = last - k < pair_group ? last - k : pair_group; // no std::min
         const auto live = static_cast<__mmask8>((1u << live_count) - 1u);
         const auto live3 = static_cast<__mmask32>((1u << (3 * live_count)) - 1u);
+        if (k + partner_prefetch_distance + pair_group <= last)
+            prefetch_partners(g, k + partner_prefetch_distance, pair_group);
         const __m256i ia = _mm256_maskz_loadu_epi32(live, g.i + k);
         const __m256i ib = _mm256_maskz_loadu_epi32(live, g.j + k);
         const V ra = gather(g.radius, ia, live), rb = gather(g.radius, ib, live);
