@@ -8,8 +8,8 @@
 // result does not depend on where it falls. AVX2 has no double-precision reciprocal square root:
 // 1/|d| comes from the single-precision estimate refined by Newton steps (rsqrt below); the rare
 // spring rescales (a turned or sliding spring) take exact square roots and divisions. Full groups
-// of 4 read and write the per-pair arrays with full-width loads and stores (masked stores are
-// microcoded on AMD cores), only the last, partial group with masked ones.
+// read and write the per-pair arrays with full-width loads and stores (masked stores are
+// microcoded on AMD cores), only the last, partial quad with masked ones.
 #include "dempnm/dem/pair_kernel.hpp"
 #include "dempnm/dem/pair_kernel_isa.hpp"
 
@@ -46,9 +46,7 @@ inline V fnma(V a, V b, V c) { // c − a b
 inline V fms(V a, V b, V c) { // a b − c
     return _mm256_fmsub_pd(a, b, c);
 }
-inline V dot(V ax, V ay, V az, V bx, V by, V bz) {
-    return fma(ax, bx, fma(ay, by, mul(az, bz)));
-}
+
 inline M less(V a, V b) {
     return _mm256_cmp_pd(a, b, _CMP_LT_OQ);
 }
@@ -191,100 +189,221 @@ inline V gather(const double* r, const Index* index, std::size_t count) {
                                     _mm256_castsi256_pd(_mm256_cvtepi32_epi64(live)), 8);
 }
 
-/// The pairs [k, k + count), count ≤ 4; with Cap the capillary attraction of capillary_law.hpp.
-/// Full (count = 4): the per-pair arrays are read and written with full-width loads and stores;
-/// otherwise masked ones. The arithmetic is the same either way.
-template <bool Cap, bool Full>
-inline void quad(const PairKernelArgs& g, std::size_t k, std::size_t count) {
-    const __m256i live_i = live_lanes(count);
-    const M live = _mm256_castsi256_pd(live_i);
-    const V ra = Full ? gather4(g.radius, g.i + k) : gather(g.radius, g.i + k, count);
-    const V rb = Full ? gather4(g.radius, g.j + k) : gather(g.radius, g.j + k, count);
-    const Split3 pa = load_records(g.position, g.i + k, count);
-    const Split3 pb = load_records(g.position, g.j + k, count);
-    const V dx = sub(pb.x, pa.x), dy = sub(pb.y, pa.y), dz = sub(pb.z, pa.z);
-    const V rs = add(ra, rb);
-    const V d2 = dot(dx, dy, dz, dx, dy, dz);
-    const M touch = both(live, less(d2, mul(rs, rs)));
-    // near ⊇ touch: within the capillary range (surface gap < gap_fraction · r_min).
-    M near = touch;
-    if constexpr (Cap) {
-        const V reach = fma(splat(g.capillary_gap_fraction), _mm256_min_pd(ra, rb), rs);
-        near = either(touch, both(live, less(d2, mul(reach, reach))));
+inline V broadcast(double x, V) {
+    return splat(x);
+}
+inline V minimum(V a, V b) {
+    return _mm256_min_pd(a, b);
+}
+inline V sqrt_of(V a) {
+    return _mm256_sqrt_pd(a);
+}
+inline V divide(V a, V b) {
+    return _mm256_div_pd(a, b);
+}
+
+// A full group of 8 pairs as two quads side by side: every operation on both halves. The two
+// halves' dependency chains (the reciprocal square root, the spring's rotation and its cap) are
+// independent, and the core overlaps them; a quad alone (some 370 instructions, more than the
+// reorder window) leaves them waiting. Lane by lane the arithmetic is a quad's, so the results
+// are bit for bit those of two quads: a branch below is taken for the group when a lane of either
+// half needs it, and its masks leave the other lanes as they were.
+struct V2 {
+    V lo, hi;
+};
+inline V2 broadcast(double x, V2) {
+    return {splat(x), splat(x)};
+}
+// Each operation on a V2 is the quad's on both halves.
+#define DEMPNM_ON_HALVES_1(op)                                                                     \
+    inline V2 op(V2 a) {                                                                           \
+        return {op(a.lo), op(a.hi)};                                                               \
     }
-    double* shear = g.shear + 3 * k;
-    const auto put3 = [&](double* p, V x, V y, V z) {
+#define DEMPNM_ON_HALVES_2(op)                                                                     \
+    inline V2 op(V2 a, V2 b) {                                                                     \
+        return {op(a.lo, b.lo), op(a.hi, b.hi)};                                                   \
+    }
+#define DEMPNM_ON_HALVES_3(op)                                                                     \
+    inline V2 op(V2 a, V2 b, V2 c) {                                                               \
+        return {op(a.lo, b.lo, c.lo), op(a.hi, b.hi, c.hi)};                                       \
+    }
+DEMPNM_ON_HALVES_2(add)
+DEMPNM_ON_HALVES_2(sub)
+DEMPNM_ON_HALVES_2(mul)
+DEMPNM_ON_HALVES_3(fma)
+DEMPNM_ON_HALVES_3(fnma)
+DEMPNM_ON_HALVES_3(fms)
+DEMPNM_ON_HALVES_2(less)
+DEMPNM_ON_HALVES_2(greater)
+DEMPNM_ON_HALVES_2(both)
+DEMPNM_ON_HALVES_2(either)
+DEMPNM_ON_HALVES_3(select)
+DEMPNM_ON_HALVES_2(keep_if)
+DEMPNM_ON_HALVES_1(rsqrt)
+DEMPNM_ON_HALVES_2(minimum)
+DEMPNM_ON_HALVES_1(sqrt_of)
+DEMPNM_ON_HALVES_2(divide)
+#undef DEMPNM_ON_HALVES_1
+#undef DEMPNM_ON_HALVES_2
+#undef DEMPNM_ON_HALVES_3
+inline bool none(V2 m) {
+    return none(either(m.lo, m.hi));
+}
+struct Split3x2 {
+    V2 x, y, z;
+};
+
+template <class T> inline T dot(T ax, T ay, T az, T bx, T by, T bz) {
+    return fma(ax, bx, fma(ay, by, mul(az, bz)));
+}
+
+/// The memory side of a group: its lanes, and the per-pair and per-particle reads and writes.
+/// A Quad (4 lanes, T = V) is full (full-width loads and stores) or partial (masked); an Oct (a
+/// full group of 8, T = V2) is always full.
+struct Quad {
+    using T = V;
+};
+struct Oct {
+    using T = V2;
+};
+template <class Group, bool Full> struct Access;
+
+template <bool Full> struct Access<Quad, Full> {
+    explicit Access(std::size_t n) : count(n), live_i(live_lanes(n)) {}
+    std::size_t count;
+    __m256i live_i;
+    M live() const { return _mm256_castsi256_pd(live_i); }
+    V radii(const double* r, const Index* index) const {
+        return Full ? gather4(r, index) : gather(r, index, count);
+    }
+    Split3 records(const double* base, const Index* index) const {
+        return load_records(base, index, count);
+    }
+    Split3 consecutive3(const double* p) const { return Full ? load3_full(p) : load3(p, count); }
+    void put3(double* p, V x, V y, V z) const {
         if constexpr (Full)
             store3_full(p, x, y, z);
         else
             store3(p, count, x, y, z);
-    };
-    const auto put1 = [&](double* p, V x) {
-        if constexpr (Full)
-            _mm256_storeu_pd(p, x);
-        else
-            store1(p, live_i, x);
-    };
-    const auto get1 = [&](const double* p) {
+    }
+    V get1(const double* p) const {
         if constexpr (Full)
             return _mm256_loadu_pd(p);
         else
             return load1(p, live_i);
-    };
+    }
+    void put1(double* p, V x) const {
+        if constexpr (Full)
+            _mm256_storeu_pd(p, x);
+        else
+            store1(p, live_i, x);
+    }
+};
+
+template <> struct Access<Oct, true> {
+    explicit Access(std::size_t) {}
+    V2 live() const {
+        const M all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
+        return {all, all};
+    }
+    V2 radii(const double* r, const Index* index) const {
+        return {gather4(r, index), gather4(r, index + 4)};
+    }
+    Split3x2 records(const double* base, const Index* index) const {
+        return join(load_records(base, index, 4), load_records(base, index + 4, 4));
+    }
+    Split3x2 consecutive3(const double* p) const { return join(load3_full(p), load3_full(p + 12)); }
+    void put3(double* p, V2 x, V2 y, V2 z) const {
+        store3_full(p, x.lo, y.lo, z.lo);
+        store3_full(p + 12, x.hi, y.hi, z.hi);
+    }
+    V2 get1(const double* p) const { return {_mm256_loadu_pd(p), _mm256_loadu_pd(p + 4)}; }
+    void put1(double* p, V2 x) const {
+        _mm256_storeu_pd(p, x.lo);
+        _mm256_storeu_pd(p + 4, x.hi);
+    }
+    static Split3x2 join(const Split3& a, const Split3& b) {
+        return {{a.x, b.x}, {a.y, b.y}, {a.z, b.z}};
+    }
+};
+
+/// The pairs [k, k + count): a Quad (count ≤ 4) or an Oct (count = 8); with Cap the
+/// capillary attraction of capillary_law.hpp. Full: the per-pair arrays are read and written with
+/// full-width loads and stores; otherwise masked ones. The arithmetic is the same either way.
+template <class Group, bool Cap, bool Full>
+inline void group(const PairKernelArgs& g, std::size_t k, std::size_t count) {
+    using T = typename Group::T;
+    const Access<Group, Full> mem(count);
+    const T live = mem.live();
+    const T ra = mem.radii(g.radius, g.i + k);
+    const T rb = mem.radii(g.radius, g.j + k);
+    const auto pa = mem.records(g.position, g.i + k);
+    const auto pb = mem.records(g.position, g.j + k);
+    const T dx = sub(pb.x, pa.x), dy = sub(pb.y, pa.y), dz = sub(pb.z, pa.z);
+    const T rs = add(ra, rb);
+    const T d2 = dot(dx, dy, dz, dx, dy, dz);
+    const T touch = both(live, less(d2, mul(rs, rs)));
+    // near ⊇ touch: within the capillary range (surface gap < gap_fraction · r_min).
+    T near = touch;
+    if constexpr (Cap) {
+        const T reach = fma(broadcast(g.capillary_gap_fraction, T{}), minimum(ra, rb), rs);
+        near = either(touch, both(live, less(d2, mul(reach, reach))));
+    }
+    double* shear = g.shear + 3 * k;
     if (none(near)) { // no contact (nor attraction) in these pairs: all zero
-        const V zero = _mm256_setzero_pd();
-        put3(shear, zero, zero, zero);
-        put3(g.force + 3 * k, zero, zero, zero);
-        put3(g.moment_arm + 3 * k, zero, zero, zero);
-        put1(g.overlap + k, zero);
+        const T zero = broadcast(0.0, T{});
+        mem.put3(shear, zero, zero, zero);
+        mem.put3(g.force + 3 * k, zero, zero, zero);
+        mem.put3(g.moment_arm + 3 * k, zero, zero, zero);
+        mem.put1(g.overlap + k, zero);
         if constexpr (Cap)
-            put1(g.capillary + k, zero);
+            mem.put1(g.capillary + k, zero);
         return;
     }
-    const V inv = rsqrt(select(near, d2, splat(1.0)));
-    const V nx = mul(dx, inv), ny = mul(dy, inv), nz = mul(dz, inv);
-    const V overlap = sub(rs, mul(d2, inv));
-    const V kn = get1(g.normal_stiffness + k);
+    const T inv = rsqrt(select(near, d2, broadcast(1.0, T{})));
+    const T nx = mul(dx, inv), ny = mul(dy, inv), nz = mul(dz, inv);
+    const T overlap = sub(rs, mul(d2, inv));
+    const T kn = mem.get1(g.normal_stiffness + k);
     // Relative velocity of the contact point: v_b − v_a − (r_a ω_a + r_b ω_b) × n.
-    const Split3 va = load_records(g.velocity, g.i + k, count);
-    const Split3 vb = load_records(g.velocity, g.j + k, count);
-    const Split3 oa = load_records(g.angular_velocity, g.i + k, count);
-    const Split3 ob = load_records(g.angular_velocity, g.j + k, count);
-    const V wx = fma(ra, oa.x, mul(rb, ob.x));
-    const V wy = fma(ra, oa.y, mul(rb, ob.y));
-    const V wz = fma(ra, oa.z, mul(rb, ob.z));
-    const V vx = sub(sub(vb.x, va.x), fms(wy, nz, mul(wz, ny)));
-    const V vy = sub(sub(vb.y, va.y), fms(wz, nx, mul(wx, nz)));
-    const V vz = sub(sub(vb.z, va.z), fms(wx, ny, mul(wy, nx)));
+    const auto va = mem.records(g.velocity, g.i + k);
+    const auto vb = mem.records(g.velocity, g.j + k);
+    const auto oa = mem.records(g.angular_velocity, g.i + k);
+    const auto ob = mem.records(g.angular_velocity, g.j + k);
+    const T wx = fma(ra, oa.x, mul(rb, ob.x));
+    const T wy = fma(ra, oa.y, mul(rb, ob.y));
+    const T wz = fma(ra, oa.z, mul(rb, ob.z));
+    const T vx = sub(sub(vb.x, va.x), fms(wy, nz, mul(wz, ny)));
+    const T vy = sub(sub(vb.y, va.y), fms(wz, nx, mul(wx, nz)));
+    const T vz = sub(sub(vb.z, va.z), fms(wx, ny, mul(wy, nx)));
     // Rotate the stored spring into the tangent plane, keeping its magnitude (exactly, or not at
     // all when the change is within rounding).
-    const Split3 s0 = Full ? load3_full(shear) : load3(shear, count);
-    const V sn = dot(s0.x, s0.y, s0.z, nx, ny, nz);
-    V sx = fnma(sn, nx, s0.x), sy = fnma(sn, ny, s0.y), sz = fnma(sn, nz, s0.z);
-    const V old2 = dot(s0.x, s0.y, s0.z, s0.x, s0.y, s0.z);
-    const V new2 = dot(sx, sy, sz, sx, sy, sz);
-    const M turn = both(both(touch, greater(new2, _mm256_setzero_pd())),
-                        greater(sub(old2, new2), mul(splat(1e-15), old2)));
+    const auto s0 = mem.consecutive3(shear);
+    const T sn = dot(s0.x, s0.y, s0.z, nx, ny, nz);
+    T sx = fnma(sn, nx, s0.x), sy = fnma(sn, ny, s0.y), sz = fnma(sn, nz, s0.z);
+    const T old2 = dot(s0.x, s0.y, s0.z, s0.x, s0.y, s0.z);
+    const T new2 = dot(sx, sy, sz, sx, sy, sz);
+    const T turn = both(both(touch, greater(new2, broadcast(0.0, T{}))),
+                        greater(sub(old2, new2), mul(broadcast(1e-15, T{}), old2)));
     if (!none(turn)) {
-        const V keep = select(
-            turn, _mm256_sqrt_pd(_mm256_div_pd(old2, select(turn, new2, splat(1.0)))), splat(1.0));
+        const T keep = select(turn, sqrt_of(divide(old2, select(turn, new2, broadcast(1.0, T{})))),
+                              broadcast(1.0, T{}));
         sx = mul(sx, keep);
         sy = mul(sy, keep);
         sz = mul(sz, keep);
     }
     // Increment by ks·v_t·dt, then cap at μ·Fn (Coulomb).
-    const V vn = dot(vx, vy, vz, nx, ny, nz);
-    const V ksh = mul(kn, splat(g.shear_ratio * g.dt));
+    const T vn = dot(vx, vy, vz, nx, ny, nz);
+    const T ksh = mul(kn, broadcast(g.shear_ratio * g.dt, T{}));
     sx = fma(ksh, fnma(vn, nx, vx), sx);
     sy = fma(ksh, fnma(vn, ny, vy), sy);
     sz = fma(ksh, fnma(vn, nz, vz), sz);
-    const V fn = mul(kn, overlap);
-    const V cap = mul(splat(g.friction), fn);
-    const V fs2 = dot(sx, sy, sz, sx, sy, sz);
-    const M slide = both(touch, greater(fs2, mul(cap, cap)));
+    const T fn = mul(kn, overlap);
+    const T cap = mul(broadcast(g.friction, T{}), fn);
+    const T fs2 = dot(sx, sy, sz, sx, sy, sz);
+    const T slide = both(touch, greater(fs2, mul(cap, cap)));
     if (!none(slide)) {
-        const V slip = select(
-            slide, _mm256_div_pd(cap, _mm256_sqrt_pd(select(slide, fs2, splat(1.0)))), splat(1.0));
+        const T slip = select(slide, divide(cap, sqrt_of(select(slide, fs2, broadcast(1.0, T{})))),
+                              broadcast(1.0, T{}));
         sx = mul(sx, slip);
         sy = mul(sy, slip);
         sz = mul(sz, slip);
@@ -292,32 +411,34 @@ inline void quad(const PairKernelArgs& g, std::size_t k, std::size_t count) {
     sx = keep_if(touch, sx);
     sy = keep_if(touch, sy);
     sz = keep_if(touch, sz);
-    put3(shear, sx, sy, sz);
-    V fx = keep_if(touch, fnma(fn, nx, sx));
-    V fy = keep_if(touch, fnma(fn, ny, sy));
-    V fz = keep_if(touch, fnma(fn, nz, sz));
+    mem.put3(shear, sx, sy, sz);
+    T fx = keep_if(touch, fnma(fn, nx, sx));
+    T fy = keep_if(touch, fnma(fn, ny, sy));
+    T fz = keep_if(touch, fnma(fn, nz, sz));
     if constexpr (Cap) { // + F_cap n on i, towards j
-        const V att = keep_if(near, get1(g.capillary_base + k));
+        const T att = keep_if(near, mem.get1(g.capillary_base + k));
         fx = fma(att, nx, fx);
         fy = fma(att, ny, fy);
         fz = fma(att, nz, fz);
-        put1(g.capillary + k, att);
+        mem.put1(g.capillary + k, att);
     }
-    put3(g.force + 3 * k, fx, fy, fz);
-    put3(g.moment_arm + 3 * k, keep_if(touch, fms(ny, sz, mul(nz, sy))),
-         keep_if(touch, fms(nz, sx, mul(nx, sz))), keep_if(touch, fms(nx, sy, mul(ny, sx))));
-    put1(g.overlap + k, keep_if(touch, overlap));
+    mem.put3(g.force + 3 * k, fx, fy, fz);
+    mem.put3(g.moment_arm + 3 * k, keep_if(touch, fms(ny, sz, mul(nz, sy))),
+             keep_if(touch, fms(nz, sx, mul(nx, sz))), keep_if(touch, fms(nx, sy, mul(ny, sx))));
+    mem.put1(g.overlap + k, keep_if(touch, overlap));
 }
 
 template <bool Cap> void avx2_groups(const PairKernelArgs& g, std::size_t first, std::size_t last) {
     std::size_t k = first;
-    for (; k + 4 <= last; k += 4) {
-        if (k + partner_prefetch_distance + 4 <= last)
-            prefetch_partners(g, k + partner_prefetch_distance, 4);
-        quad<Cap, true>(g, k, 4);
+    for (; k + pair_group <= last; k += pair_group) {
+        if (k + partner_prefetch_distance + pair_group <= last)
+            prefetch_partners(g, k + partner_prefetch_distance, pair_group);
+        group<Oct, Cap, true>(g, k, pair_group);
     }
+    for (; k + 4 <= last; k += 4)
+        group<Quad, Cap, true>(g, k, 4);
     if (k < last)
-        quad<Cap, false>(g, k, last - k);
+        group<Quad, Cap, false>(g, k, last - k);
 }
 
 } // namespace
