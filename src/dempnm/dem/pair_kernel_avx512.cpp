@@ -115,121 +115,278 @@ inline V gather(const double* base, __m256i index, __mmask8 live) {
     return _mm512_mask_i32gather_pd(_mm512_setzero_pd(), live, index, base, 8);
 }
 
-/// The groups of [first, last); with Cap the capillary attraction of capillary_law.hpp is added.
+// The law is written once (`law` below) for two group types: One, a group of 8 pairs (one
+// vector, possibly partial), and Two, two full groups side by side (16 pairs), every operation on
+// both. The two groups' dependency chains (the reciprocal square roots, the spring's rotation and
+// cap) are independent, and the core overlaps them. Lane by lane the arithmetic is a single
+// group's, so the results are bit for bit the same: a branch is taken when a lane of either group
+// needs it, and its masks leave the other lanes as they were.
+using Mask = __mmask8;
+inline V broadcast(double x, V) {
+    return splat(x);
+}
+inline V fms(V a, V b, V c) { // a b − c
+    return _mm512_fmsub_pd(a, b, c);
+}
+inline Mask lt(Mask m, V a, V b) { // m and a < b
+    return _mm512_mask_cmp_pd_mask(m, a, b, _CMP_LT_OQ);
+}
+inline Mask gt(Mask m, V a, V b) { // m and a > b
+    return _mm512_mask_cmp_pd_mask(m, a, b, _CMP_GT_OQ);
+}
+inline V blend(Mask m, V no, V yes) { // m ? yes : no
+    return _mm512_mask_blend_pd(m, no, yes);
+}
+inline V zero_unless(Mask m, V x) {
+    return _mm512_maskz_mov_pd(m, x);
+}
+inline V mul_where(V src, Mask m, V a, V b) { // m ? a b : src
+    return _mm512_mask_mul_pd(src, m, a, b);
+}
+inline V sqrt_where(V src, Mask m, V a) {
+    return _mm512_mask_sqrt_pd(src, m, a);
+}
+inline V div_where(V src, Mask m, V a, V b) {
+    return _mm512_mask_div_pd(src, m, a, b);
+}
+inline V minimum(V a, V b) { // (the masked form with an explicit source: see load_records)
+    return _mm512_mask_min_pd(_mm512_setzero_pd(), 0xFF, a, b);
+}
+inline Mask either(Mask a, Mask b) {
+    return static_cast<Mask>(a | b);
+}
+inline bool none(Mask m) {
+    return m == 0;
+}
+
+struct V2 {
+    V a, b;
+};
+struct Mask2 {
+    Mask a, b;
+};
+inline V2 broadcast(double x, V2) {
+    return {splat(x), splat(x)};
+}
+#define DEMPNM_ON_BOTH(R, op, params, args_a, args_b)                                              \
+    inline R op params {                                                                           \
+        return {op args_a, op args_b};                                                             \
+    }
+DEMPNM_ON_BOTH(V2, add, (V2 x, V2 y), (x.a, y.a), (x.b, y.b))
+DEMPNM_ON_BOTH(V2, sub, (V2 x, V2 y), (x.a, y.a), (x.b, y.b))
+DEMPNM_ON_BOTH(V2, mul, (V2 x, V2 y), (x.a, y.a), (x.b, y.b))
+DEMPNM_ON_BOTH(V2, fma, (V2 x, V2 y, V2 z), (x.a, y.a, z.a), (x.b, y.b, z.b))
+DEMPNM_ON_BOTH(V2, fnma, (V2 x, V2 y, V2 z), (x.a, y.a, z.a), (x.b, y.b, z.b))
+DEMPNM_ON_BOTH(V2, fms, (V2 x, V2 y, V2 z), (x.a, y.a, z.a), (x.b, y.b, z.b))
+DEMPNM_ON_BOTH(V2, rsqrt, (V2 x), (x.a), (x.b))
+DEMPNM_ON_BOTH(V2, recip, (V2 x), (x.a), (x.b))
+DEMPNM_ON_BOTH(V2, minimum, (V2 x, V2 y), (x.a, y.a), (x.b, y.b))
+DEMPNM_ON_BOTH(Mask2, lt, (Mask2 m, V2 x, V2 y), (m.a, x.a, y.a), (m.b, x.b, y.b))
+DEMPNM_ON_BOTH(Mask2, gt, (Mask2 m, V2 x, V2 y), (m.a, x.a, y.a), (m.b, x.b, y.b))
+DEMPNM_ON_BOTH(V2, blend, (Mask2 m, V2 x, V2 y), (m.a, x.a, y.a), (m.b, x.b, y.b))
+DEMPNM_ON_BOTH(V2, zero_unless, (Mask2 m, V2 x), (m.a, x.a), (m.b, x.b))
+DEMPNM_ON_BOTH(V2, mul_where, (V2 s, Mask2 m, V2 x, V2 y), (s.a, m.a, x.a, y.a),
+               (s.b, m.b, x.b, y.b))
+DEMPNM_ON_BOTH(V2, sqrt_where, (V2 s, Mask2 m, V2 x), (s.a, m.a, x.a), (s.b, m.b, x.b))
+DEMPNM_ON_BOTH(V2, div_where, (V2 s, Mask2 m, V2 x, V2 y), (s.a, m.a, x.a, y.a),
+               (s.b, m.b, x.b, y.b))
+DEMPNM_ON_BOTH(Mask2, either, (Mask2 x, Mask2 y), (x.a, y.a), (x.b, y.b))
+#undef DEMPNM_ON_BOTH
+inline bool none(Mask2 m) {
+    return (m.a | m.b) == 0;
+}
+struct Split3x2 {
+    V2 x, y, z;
+};
+
+template <class T> inline T dot3(T ax, T ay, T az, T bx, T by, T bz) {
+    return fma(ax, bx, fma(ay, by, mul(az, bz)));
+}
+
+/// The memory side of a group: its lanes, and the per-pair and per-particle reads and writes.
+struct One {
+    using T = V;
+    using M = Mask;
+};
+struct Two {
+    using T = V2;
+    using M = Mask2;
+};
+template <class Group> struct Access;
+
+template <> struct Access<One> {
+    Access(std::size_t count_, const PairKernelArgs& g, std::size_t k)
+        : count(count_), live(static_cast<Mask>((1u << count_) - 1u)),
+          live3(static_cast<__mmask32>((1u << (3 * count_)) - 1u)),
+          ia(_mm256_maskz_loadu_epi32(live, g.i + k)), ib(_mm256_maskz_loadu_epi32(live, g.j + k)) {
+    }
+    std::size_t count;
+    Mask live;
+    __mmask32 live3;
+    __m256i ia, ib;
+    V radius_a(const double* r) const { return gather(r, ia, live); }
+    V radius_b(const double* r) const { return gather(r, ib, live); }
+    Split3 records(const double* base, const Index* index) const {
+        return load_records(base, index, count);
+    }
+    Split3 consecutive3(const double* p) const { return load3(p, live3); }
+    void put3(double* p, V x, V y, V z) const { store3(p, live3, x, y, z); }
+    V get1(const double* p) const { return _mm512_maskz_loadu_pd(live, p); }
+    V get1_where(Mask m, const double* p) const { return _mm512_maskz_loadu_pd(m, p); }
+    void put1(double* p, V x) const { _mm512_mask_storeu_pd(p, live, x); }
+};
+
+template <> struct Access<Two> {
+    Access(std::size_t, const PairKernelArgs& g, std::size_t k)
+        : first(pair_group, g, k), second(pair_group, g, k + pair_group) {}
+    Access<One> first, second;
+    Mask2 live{0xFF, 0xFF};
+    V2 radius_a(const double* r) const { return {first.radius_a(r), second.radius_a(r)}; }
+    V2 radius_b(const double* r) const { return {first.radius_b(r), second.radius_b(r)}; }
+    Split3x2 records(const double* base, const Index* index) const {
+        return join(first.records(base, index), second.records(base, index + pair_group));
+    }
+    Split3x2 consecutive3(const double* p) const {
+        return join(first.consecutive3(p), second.consecutive3(p + 3 * pair_group));
+    }
+    void put3(double* p, V2 x, V2 y, V2 z) const {
+        first.put3(p, x.a, y.a, z.a);
+        second.put3(p + 3 * pair_group, x.b, y.b, z.b);
+    }
+    V2 get1(const double* p) const { return {first.get1(p), second.get1(p + pair_group)}; }
+    V2 get1_where(Mask2 m, const double* p) const {
+        return {first.get1_where(m.a, p), second.get1_where(m.b, p + pair_group)};
+    }
+    void put1(double* p, V2 x) const {
+        first.put1(p, x.a);
+        second.put1(p + pair_group, x.b);
+    }
+    static Split3x2 join(const Split3& a, const Split3& b) {
+        return {{a.x, b.x}, {a.y, b.y}, {a.z, b.z}};
+    }
+};
+
+/// The pairs [k, k + count) of one group (count ≤ 8) or of two (count = 16); with Cap the
+/// capillary attraction of capillary_law.hpp is added.
+template <class Group, bool Cap>
+inline void law(const PairKernelArgs& g, std::size_t k, std::size_t count) {
+    using T = typename Group::T;
+    using M = typename Group::M;
+    const Access<Group> mem(count, g, k);
+    const T ra = mem.radius_a(g.radius), rb = mem.radius_b(g.radius);
+    const auto pa = mem.records(g.position, g.i + k);
+    const auto pb = mem.records(g.position, g.j + k);
+    const T dx = sub(pb.x, pa.x), dy = sub(pb.y, pa.y), dz = sub(pb.z, pa.z);
+    const T rs = add(ra, rb);
+    const T d2 = dot3(dx, dy, dz, dx, dy, dz);
+    const M touch = lt(mem.live, d2, mul(rs, rs));
+    // near ⊇ touch: within the capillary range (surface gap < gap_fraction · r_min).
+    M near = touch;
+    if constexpr (Cap) {
+        const T reach = fma(broadcast(g.capillary_gap_fraction, T{}), minimum(ra, rb), rs);
+        near = either(lt(mem.live, d2, mul(reach, reach)), touch);
+    }
+    double* shear = g.shear + 3 * k;
+    if (none(near)) { // no contact (nor attraction) in the group: all zero
+        const T zero = broadcast(0.0, T{});
+        mem.put3(shear, zero, zero, zero);
+        mem.put3(g.force + 3 * k, zero, zero, zero);
+        mem.put3(g.moment_arm + 3 * k, zero, zero, zero);
+        mem.put1(g.overlap + k, zero);
+        if constexpr (Cap)
+            mem.put1(g.capillary + k, zero);
+        return;
+    }
+    const T one = broadcast(1.0, T{});
+    const T inv = rsqrt(blend(near, one, d2));
+    const T nx = mul(dx, inv), ny = mul(dy, inv), nz = mul(dz, inv);
+    const T overlap = sub(rs, mul(d2, inv));
+    const T kn = mem.get1(g.normal_stiffness + k);
+    // Relative velocity of the contact point: v_b − v_a − (r_a ω_a + r_b ω_b) × n.
+    const auto va = mem.records(g.velocity, g.i + k);
+    const auto vb = mem.records(g.velocity, g.j + k);
+    const auto oa = mem.records(g.angular_velocity, g.i + k);
+    const auto ob = mem.records(g.angular_velocity, g.j + k);
+    const T wx = fma(ra, oa.x, mul(rb, ob.x));
+    const T wy = fma(ra, oa.y, mul(rb, ob.y));
+    const T wz = fma(ra, oa.z, mul(rb, ob.z));
+    const T vx = sub(sub(vb.x, va.x), fms(wy, nz, mul(wz, ny)));
+    const T vy = sub(sub(vb.y, va.y), fms(wz, nx, mul(wx, nz)));
+    const T vz = sub(sub(vb.z, va.z), fms(wx, ny, mul(wy, nx)));
+    // Rotate the stored spring into the tangent plane, keeping its magnitude:
+    // √(|s|²/|s_t|²) = √(1 + ρ), ρ = (|s|² − |s_t|²)/|s_t|², by its series when ρ ≤ 1e-4
+    // (truncation 5ρ⁴/128 < 4e-18), exactly otherwise; skipped within rounding.
+    const auto s0 = mem.consecutive3(shear);
+    const T sn = dot3(s0.x, s0.y, s0.z, nx, ny, nz);
+    T sx = fnma(sn, nx, s0.x), sy = fnma(sn, ny, s0.y), sz = fnma(sn, nz, s0.z);
+    const T old2 = dot3(s0.x, s0.y, s0.z, s0.x, s0.y, s0.z);
+    const T new2 = dot3(sx, sy, sz, sx, sy, sz);
+    const T lost = sub(old2, new2);
+    const M turn = gt(gt(touch, new2, broadcast(0.0, T{})), lost, mul(broadcast(1e-15, T{}), old2));
+    if (!none(turn)) {
+        const T rho = mul(lost, recip(blend(turn, one, new2)));
+        T keep = fma(
+            rho,
+            fma(rho, fma(rho, broadcast(0.0625, T{}), broadcast(-0.125, T{})), broadcast(0.5, T{})),
+            one);
+        const M large = gt(turn, rho, broadcast(1e-4, T{}));
+        if (!none(large))
+            keep = sqrt_where(keep, large, div_where(keep, large, old2, new2));
+        sx = mul_where(sx, turn, sx, keep);
+        sy = mul_where(sy, turn, sy, keep);
+        sz = mul_where(sz, turn, sz, keep);
+    }
+    // Increment by ks·v_t·dt, then cap at μ·Fn (Coulomb).
+    const T vn = dot3(vx, vy, vz, nx, ny, nz);
+    const T ksh = mul(kn, broadcast(g.shear_ratio * g.dt, T{}));
+    sx = fma(ksh, fnma(vn, nx, vx), sx);
+    sy = fma(ksh, fnma(vn, ny, vy), sy);
+    sz = fma(ksh, fnma(vn, nz, vz), sz);
+    const T fn = mul(kn, overlap);
+    const T cap = mul(broadcast(g.friction, T{}), fn);
+    const T fs2 = dot3(sx, sy, sz, sx, sy, sz);
+    const M slide = gt(touch, fs2, mul(cap, cap));
+    if (!none(slide)) {
+        const T slip = mul(cap, rsqrt(blend(slide, one, fs2)));
+        sx = mul_where(sx, slide, sx, slip);
+        sy = mul_where(sy, slide, sy, slip);
+        sz = mul_where(sz, slide, sz, slip);
+    }
+    sx = zero_unless(touch, sx);
+    sy = zero_unless(touch, sy);
+    sz = zero_unless(touch, sz);
+    mem.put3(shear, sx, sy, sz);
+    T fx = zero_unless(touch, fnma(fn, nx, sx));
+    T fy = zero_unless(touch, fnma(fn, ny, sy));
+    T fz = zero_unless(touch, fnma(fn, nz, sz));
+    if constexpr (Cap) { // + F_cap n on i, towards j
+        const T att = mem.get1_where(near, g.capillary_base + k);
+        fx = fma(att, nx, fx);
+        fy = fma(att, ny, fy);
+        fz = fma(att, nz, fz);
+        mem.put1(g.capillary + k, att);
+    }
+    mem.put3(g.force + 3 * k, fx, fy, fz);
+    mem.put3(g.moment_arm + 3 * k, zero_unless(touch, fms(ny, sz, mul(nz, sy))),
+             zero_unless(touch, fms(nz, sx, mul(nx, sz))),
+             zero_unless(touch, fms(nx, sy, mul(ny, sx))));
+    mem.put1(g.overlap + k, zero_unless(touch, overlap));
+}
+
+/// The groups of [first, last), two at a time while two are left.
 template <bool Cap>
 void avx512_groups(const PairKernelArgs& g, std::size_t first, std::size_t last) {
-    const V mu = splat(g.friction);
-    const V gap = splat(g.capillary_gap_fraction);
-    const V ks_dt = splat(g.shear_ratio * g.dt);
-    for (std::size_t k = first; k < last; k += pair_group) {
-        const std::size_t live_count = last - k < pair_group ? last - k : pair_group; // no std::min
-        const auto live = static_cast<__mmask8>((1u << live_count) - 1u);
-        const auto live3 = static_cast<__mmask32>((1u << (3 * live_count)) - 1u);
+    std::size_t k = first;
+    for (; k + 2 * pair_group <= last; k += 2 * pair_group) {
+        if (k + partner_prefetch_distance + 2 * pair_group <= last)
+            prefetch_partners(g, k + partner_prefetch_distance, 2 * pair_group);
+        law<Two, Cap>(g, k, 2 * pair_group);
+    }
+    for (; k < last; k += pair_group) {
+        const std::size_t count = last - k < pair_group ? last - k : pair_group; // no std::min
         if (k + partner_prefetch_distance + pair_group <= last)
             prefetch_partners(g, k + partner_prefetch_distance, pair_group);
-        const __m256i ia = _mm256_maskz_loadu_epi32(live, g.i + k);
-        const __m256i ib = _mm256_maskz_loadu_epi32(live, g.j + k);
-        const V ra = gather(g.radius, ia, live), rb = gather(g.radius, ib, live);
-        const Split3 pa = load_records(g.position, g.i + k, live_count);
-        const Split3 pb = load_records(g.position, g.j + k, live_count);
-        const V dx = sub(pb.x, pa.x), dy = sub(pb.y, pa.y), dz = sub(pb.z, pa.z);
-        const V rs = add(ra, rb);
-        const V d2 = dot(dx, dy, dz, dx, dy, dz);
-        const __mmask8 touch = _mm512_mask_cmp_pd_mask(live, d2, mul(rs, rs), _CMP_LT_OQ);
-        // near ⊇ touch: within the capillary range (surface gap < gap_fraction · r_min).
-        __mmask8 near = touch;
-        if constexpr (Cap) {
-            // (the masked form with an explicit source: see load_records)
-            const V rmin = _mm512_mask_min_pd(_mm512_setzero_pd(), 0xFF, ra, rb);
-            const V reach = fma(gap, rmin, rs);
-            near = _mm512_mask_cmp_pd_mask(live, d2, mul(reach, reach), _CMP_LT_OQ) | touch;
-        }
-        double* shear = g.shear + 3 * k;
-        if (near == 0) { // no contact (nor attraction) in the group: all zero
-            const V zero = _mm512_setzero_pd();
-            store3(shear, live3, zero, zero, zero);
-            store3(g.force + 3 * k, live3, zero, zero, zero);
-            store3(g.moment_arm + 3 * k, live3, zero, zero, zero);
-            _mm512_mask_storeu_pd(g.overlap + k, live, zero);
-            if constexpr (Cap)
-                _mm512_mask_storeu_pd(g.capillary + k, live, zero);
-            continue;
-        }
-        const V inv = rsqrt(_mm512_mask_blend_pd(near, splat(1.0), d2));
-        const V nx = mul(dx, inv), ny = mul(dy, inv), nz = mul(dz, inv);
-        const V overlap = sub(rs, mul(d2, inv));
-        const V kn = _mm512_maskz_loadu_pd(live, g.normal_stiffness + k);
-        // Relative velocity of the contact point: v_b − v_a − (r_a ω_a + r_b ω_b) × n.
-        const Split3 va = load_records(g.velocity, g.i + k, live_count);
-        const Split3 vb = load_records(g.velocity, g.j + k, live_count);
-        const Split3 oa = load_records(g.angular_velocity, g.i + k, live_count);
-        const Split3 ob = load_records(g.angular_velocity, g.j + k, live_count);
-        const V wx = fma(ra, oa.x, mul(rb, ob.x));
-        const V wy = fma(ra, oa.y, mul(rb, ob.y));
-        const V wz = fma(ra, oa.z, mul(rb, ob.z));
-        const V vx = sub(sub(vb.x, va.x), _mm512_fmsub_pd(wy, nz, mul(wz, ny)));
-        const V vy = sub(sub(vb.y, va.y), _mm512_fmsub_pd(wz, nx, mul(wx, nz)));
-        const V vz = sub(sub(vb.z, va.z), _mm512_fmsub_pd(wx, ny, mul(wy, nx)));
-        // Rotate the stored spring into the tangent plane, keeping its magnitude:
-        // √(|s|²/|s_t|²) = √(1 + ρ), ρ = (|s|² − |s_t|²)/|s_t|², by its series when ρ ≤ 1e-4
-        // (truncation 5ρ⁴/128 < 4e-18), exactly otherwise; skipped within rounding.
-        const Split3 s0 = load3(shear, live3);
-        const V sn = dot(s0.x, s0.y, s0.z, nx, ny, nz);
-        V sx = fnma(sn, nx, s0.x), sy = fnma(sn, ny, s0.y), sz = fnma(sn, nz, s0.z);
-        const V old2 = dot(s0.x, s0.y, s0.z, s0.x, s0.y, s0.z);
-        const V new2 = dot(sx, sy, sz, sx, sy, sz);
-        const V lost = sub(old2, new2);
-        const __mmask8 turn = _mm512_mask_cmp_pd_mask(
-            _mm512_mask_cmp_pd_mask(touch, new2, _mm512_setzero_pd(), _CMP_GT_OQ), lost,
-            mul(splat(1e-15), old2), _CMP_GT_OQ);
-        if (turn != 0) {
-            const V rho = mul(lost, recip(_mm512_mask_blend_pd(turn, splat(1.0), new2)));
-            V keep =
-                fma(rho, fma(rho, fma(rho, splat(0.0625), splat(-0.125)), splat(0.5)), splat(1.0));
-            const __mmask8 large = _mm512_mask_cmp_pd_mask(turn, rho, splat(1e-4), _CMP_GT_OQ);
-            if (large != 0)
-                keep =
-                    _mm512_mask_sqrt_pd(keep, large, _mm512_mask_div_pd(keep, large, old2, new2));
-            sx = _mm512_mask_mul_pd(sx, turn, sx, keep);
-            sy = _mm512_mask_mul_pd(sy, turn, sy, keep);
-            sz = _mm512_mask_mul_pd(sz, turn, sz, keep);
-        }
-        // Increment by ks·v_t·dt, then cap at μ·Fn (Coulomb).
-        const V vn = dot(vx, vy, vz, nx, ny, nz);
-        const V ksh = mul(kn, ks_dt);
-        sx = fma(ksh, fnma(vn, nx, vx), sx);
-        sy = fma(ksh, fnma(vn, ny, vy), sy);
-        sz = fma(ksh, fnma(vn, nz, vz), sz);
-        const V fn = mul(kn, overlap);
-        const V cap = mul(mu, fn);
-        const V fs2 = dot(sx, sy, sz, sx, sy, sz);
-        const __mmask8 slide = _mm512_mask_cmp_pd_mask(touch, fs2, mul(cap, cap), _CMP_GT_OQ);
-        if (slide != 0) {
-            const V slip = mul(cap, rsqrt(_mm512_mask_blend_pd(slide, splat(1.0), fs2)));
-            sx = _mm512_mask_mul_pd(sx, slide, sx, slip);
-            sy = _mm512_mask_mul_pd(sy, slide, sy, slip);
-            sz = _mm512_mask_mul_pd(sz, slide, sz, slip);
-        }
-        sx = _mm512_maskz_mov_pd(touch, sx);
-        sy = _mm512_maskz_mov_pd(touch, sy);
-        sz = _mm512_maskz_mov_pd(touch, sz);
-        store3(shear, live3, sx, sy, sz);
-        V fx = _mm512_maskz_mov_pd(touch, fnma(fn, nx, sx));
-        V fy = _mm512_maskz_mov_pd(touch, fnma(fn, ny, sy));
-        V fz = _mm512_maskz_mov_pd(touch, fnma(fn, nz, sz));
-        if constexpr (Cap) { // + F_cap n on i, towards j
-            const V att = _mm512_maskz_loadu_pd(near, g.capillary_base + k);
-            fx = fma(att, nx, fx);
-            fy = fma(att, ny, fy);
-            fz = fma(att, nz, fz);
-            _mm512_mask_storeu_pd(g.capillary + k, live, att);
-        }
-        store3(g.force + 3 * k, live3, fx, fy, fz);
-        store3(g.moment_arm + 3 * k, live3,
-               _mm512_maskz_mov_pd(touch, _mm512_fmsub_pd(ny, sz, mul(nz, sy))),
-               _mm512_maskz_mov_pd(touch, _mm512_fmsub_pd(nz, sx, mul(nx, sz))),
-               _mm512_maskz_mov_pd(touch, _mm512_fmsub_pd(nx, sy, mul(ny, sx))));
-        _mm512_mask_storeu_pd(g.overlap + k, live, _mm512_maskz_mov_pd(touch, overlap));
+        law<One, Cap>(g, k, count);
     }
 }
 
