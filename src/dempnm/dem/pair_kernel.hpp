@@ -6,11 +6,14 @@
 // overlap and shear spring; a pair within the capillary range gets its attraction (if on).
 //
 // Three implementations of the same law, chosen once at run time from the CPU (pair_kernel_isa):
-//  - avx512: a group is one 8-lane vector (AVX-512F/VL): gathers of the two particles, masks for
-//    contact / spring rotation / sliding, and reciprocal square roots refined by Newton steps to
-//    the last bit or two instead of divisions and square roots;
-//  - avx2: a group is two 4-lane vectors (AVX2 + FMA), the same masks as blends, exact square roots
-//    and divisions;
+//  - avx512: a group is one 8-lane vector (AVX-512F/VL), two groups side by side while two are
+//    left: gathers of the two particles, masks for contact / spring rotation / sliding, and
+//    reciprocal square roots refined by Newton steps to the last bit or two instead of divisions
+//    and square roots;
+//  - avx2: a group is two 4-lane vectors side by side (AVX2 + FMA), the same masks as blends,
+//    exact square roots and divisions for the spring's rescales;
+//  Both vector kernels compile the one law of pair_law_body.inc for their own types; side by side,
+//  the core overlaps the groups' dependency chains, which one at a time it cannot.
 //  - portable: the branch-free loop that the compiler vectorises for the build's target.
 // The vector kernels are compiled for their instruction set whatever the build's -march, so one
 // binary runs the best kernel on every x86-64 CPU. The environment variable DEMPNM_PAIR_KERNEL

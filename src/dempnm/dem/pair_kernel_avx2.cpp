@@ -253,26 +253,61 @@ struct Split3x2 {
     V2 x, y, z;
 };
 
-template <class T> inline T dot(T ax, T ay, T az, T bx, T by, T bz) {
-    return fma(ax, bx, fma(ay, by, mul(az, bz)));
+// The masked forms of pair_law_body.inc, for a quad's vector masks and a pair of them.
+template <class T> inline T lt(T m, T a, T b) { // m and a < b
+    return both(m, less(a, b));
+}
+template <class T> inline T gt(T m, T a, T b) { // m and a > b
+    return both(m, greater(a, b));
+}
+template <class T> inline T blend(T m, T no, T yes) {
+    return select(m, yes, no);
+}
+template <class T> inline T zero_unless(T m, T x) {
+    return keep_if(m, x);
+}
+/// (x, y, z) ← f (x, y, z) in the lanes of m: a product by f there and by 1 elsewhere, exact.
+template <class T> inline void rescale(T m, T f, T& x, T& y, T& z) {
+    const T k = select(m, f, broadcast(1.0, T{}));
+    x = mul(x, k);
+    y = mul(y, k);
+    z = mul(z, k);
+}
+
+/// √(|s|²/|s_t|²) for the turned lanes, exactly (the divider is fast here; session 14 measured
+/// the avx512 kernel's series slower in this kernel).
+template <class T> inline T turned_scale(T turn, T old2, T new2, T, T one) {
+    return sqrt_of(divide(old2, blend(turn, one, new2)));
+}
+
+/// μ Fn/|F_s| for the sliding lanes, exactly.
+template <class T> inline T slip_scale(T slide, T cap, T fs2, T one) {
+    return divide(cap, sqrt_of(blend(slide, one, fs2)));
 }
 
 /// The memory side of a group: its lanes, and the per-pair and per-particle reads and writes.
-/// A Quad (4 lanes, T = V) is full (full-width loads and stores) or partial (masked); an Oct (a
-/// full group of 8, T = V2) is always full.
+/// A Quad (4 lanes, T = V) reads and writes the per-pair arrays with full-width loads and stores,
+/// a QuadPart (the last, partial one) with masked ones; an Oct is a full group of 8 (T = V2).
 struct Quad {
     using T = V;
+    using M = V;
+};
+struct QuadPart {
+    using T = V;
+    using M = V;
 };
 struct Oct {
     using T = V2;
+    using M = V2;
 };
-template <class Group, bool Full> struct Access;
+template <class Group> struct Access;
 
-template <bool Full> struct Access<Quad, Full> {
-    explicit Access(std::size_t n) : count(n), live_i(live_lanes(n)) {}
+template <bool Full> struct QuadAccess {
+    explicit QuadAccess(std::size_t n)
+        : count(n), live_i(live_lanes(n)), live(_mm256_castsi256_pd(live_i)) {}
     std::size_t count;
     __m256i live_i;
-    M live() const { return _mm256_castsi256_pd(live_i); }
+    M live;
     V radii(const double* r, const Index* index) const {
         return Full ? gather4(r, index) : gather(r, index, count);
     }
@@ -292,6 +327,7 @@ template <bool Full> struct Access<Quad, Full> {
         else
             return load1(p, live_i);
     }
+    V get1_where(M m, const double* p) const { return keep_if(m, get1(p)); }
     void put1(double* p, V x) const {
         if constexpr (Full)
             _mm256_storeu_pd(p, x);
@@ -299,146 +335,50 @@ template <bool Full> struct Access<Quad, Full> {
             store1(p, live_i, x);
     }
 };
+template <> struct Access<Quad> : QuadAccess<true> { using QuadAccess<true>::QuadAccess; };
+template <> struct Access<QuadPart> : QuadAccess<false> { using QuadAccess<false>::QuadAccess; };
 
-template <> struct Access<Oct, true> {
-    explicit Access(std::size_t) {}
-    V2 live() const {
-        const M all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
-        return {all, all};
-    }
+template <> struct Access<Oct> {
+    explicit Access(std::size_t) : first(4), second(4), live{first.live, second.live} {}
+    Access<Quad> first, second;
+    V2 live;
     V2 radii(const double* r, const Index* index) const {
-        return {gather4(r, index), gather4(r, index + 4)};
+        return {first.radii(r, index), second.radii(r, index + 4)};
     }
     Split3x2 records(const double* base, const Index* index) const {
-        return join(load_records(base, index, 4), load_records(base, index + 4, 4));
+        return join(first.records(base, index), second.records(base, index + 4));
     }
-    Split3x2 consecutive3(const double* p) const { return join(load3_full(p), load3_full(p + 12)); }
+    Split3x2 consecutive3(const double* p) const {
+        return join(first.consecutive3(p), second.consecutive3(p + 12));
+    }
     void put3(double* p, V2 x, V2 y, V2 z) const {
-        store3_full(p, x.lo, y.lo, z.lo);
-        store3_full(p + 12, x.hi, y.hi, z.hi);
+        first.put3(p, x.lo, y.lo, z.lo);
+        second.put3(p + 12, x.hi, y.hi, z.hi);
     }
-    V2 get1(const double* p) const { return {_mm256_loadu_pd(p), _mm256_loadu_pd(p + 4)}; }
+    V2 get1(const double* p) const { return {first.get1(p), second.get1(p + 4)}; }
+    V2 get1_where(V2 m, const double* p) const { return keep_if(m, get1(p)); }
     void put1(double* p, V2 x) const {
-        _mm256_storeu_pd(p, x.lo);
-        _mm256_storeu_pd(p + 4, x.hi);
+        first.put1(p, x.lo);
+        second.put1(p + 4, x.hi);
     }
     static Split3x2 join(const Split3& a, const Split3& b) {
         return {{a.x, b.x}, {a.y, b.y}, {a.z, b.z}};
     }
 };
 
-/// The pairs [k, k + count): a Quad (count ≤ 4) or an Oct (count = 8); with Cap the
-/// capillary attraction of capillary_law.hpp. Full: the per-pair arrays are read and written with
-/// full-width loads and stores; otherwise masked ones. The arithmetic is the same either way.
-template <class Group, bool Cap, bool Full>
-inline void group(const PairKernelArgs& g, std::size_t k, std::size_t count) {
-    using T = typename Group::T;
-    const Access<Group, Full> mem(count);
-    const T live = mem.live();
-    const T ra = mem.radii(g.radius, g.i + k);
-    const T rb = mem.radii(g.radius, g.j + k);
-    const auto pa = mem.records(g.position, g.i + k);
-    const auto pb = mem.records(g.position, g.j + k);
-    const T dx = sub(pb.x, pa.x), dy = sub(pb.y, pa.y), dz = sub(pb.z, pa.z);
-    const T rs = add(ra, rb);
-    const T d2 = dot(dx, dy, dz, dx, dy, dz);
-    const T touch = both(live, less(d2, mul(rs, rs)));
-    // near ⊇ touch: within the capillary range (surface gap < gap_fraction · r_min).
-    T near = touch;
-    if constexpr (Cap) {
-        const T reach = fma(broadcast(g.capillary_gap_fraction, T{}), minimum(ra, rb), rs);
-        near = either(touch, both(live, less(d2, mul(reach, reach))));
-    }
-    double* shear = g.shear + 3 * k;
-    if (none(near)) { // no contact (nor attraction) in these pairs: all zero
-        const T zero = broadcast(0.0, T{});
-        mem.put3(shear, zero, zero, zero);
-        mem.put3(g.force + 3 * k, zero, zero, zero);
-        mem.put3(g.moment_arm + 3 * k, zero, zero, zero);
-        mem.put1(g.overlap + k, zero);
-        if constexpr (Cap)
-            mem.put1(g.capillary + k, zero);
-        return;
-    }
-    const T inv = rsqrt(select(near, d2, broadcast(1.0, T{})));
-    const T nx = mul(dx, inv), ny = mul(dy, inv), nz = mul(dz, inv);
-    const T overlap = sub(rs, mul(d2, inv));
-    const T kn = mem.get1(g.normal_stiffness + k);
-    // Relative velocity of the contact point: v_b − v_a − (r_a ω_a + r_b ω_b) × n.
-    const auto va = mem.records(g.velocity, g.i + k);
-    const auto vb = mem.records(g.velocity, g.j + k);
-    const auto oa = mem.records(g.angular_velocity, g.i + k);
-    const auto ob = mem.records(g.angular_velocity, g.j + k);
-    const T wx = fma(ra, oa.x, mul(rb, ob.x));
-    const T wy = fma(ra, oa.y, mul(rb, ob.y));
-    const T wz = fma(ra, oa.z, mul(rb, ob.z));
-    const T vx = sub(sub(vb.x, va.x), fms(wy, nz, mul(wz, ny)));
-    const T vy = sub(sub(vb.y, va.y), fms(wz, nx, mul(wx, nz)));
-    const T vz = sub(sub(vb.z, va.z), fms(wx, ny, mul(wy, nx)));
-    // Rotate the stored spring into the tangent plane, keeping its magnitude (exactly, or not at
-    // all when the change is within rounding).
-    const auto s0 = mem.consecutive3(shear);
-    const T sn = dot(s0.x, s0.y, s0.z, nx, ny, nz);
-    T sx = fnma(sn, nx, s0.x), sy = fnma(sn, ny, s0.y), sz = fnma(sn, nz, s0.z);
-    const T old2 = dot(s0.x, s0.y, s0.z, s0.x, s0.y, s0.z);
-    const T new2 = dot(sx, sy, sz, sx, sy, sz);
-    const T turn = both(both(touch, greater(new2, broadcast(0.0, T{}))),
-                        greater(sub(old2, new2), mul(broadcast(1e-15, T{}), old2)));
-    if (!none(turn)) {
-        const T keep = select(turn, sqrt_of(divide(old2, select(turn, new2, broadcast(1.0, T{})))),
-                              broadcast(1.0, T{}));
-        sx = mul(sx, keep);
-        sy = mul(sy, keep);
-        sz = mul(sz, keep);
-    }
-    // Increment by ks·v_t·dt, then cap at μ·Fn (Coulomb).
-    const T vn = dot(vx, vy, vz, nx, ny, nz);
-    const T ksh = mul(kn, broadcast(g.shear_ratio * g.dt, T{}));
-    sx = fma(ksh, fnma(vn, nx, vx), sx);
-    sy = fma(ksh, fnma(vn, ny, vy), sy);
-    sz = fma(ksh, fnma(vn, nz, vz), sz);
-    const T fn = mul(kn, overlap);
-    const T cap = mul(broadcast(g.friction, T{}), fn);
-    const T fs2 = dot(sx, sy, sz, sx, sy, sz);
-    const T slide = both(touch, greater(fs2, mul(cap, cap)));
-    if (!none(slide)) {
-        const T slip = select(slide, divide(cap, sqrt_of(select(slide, fs2, broadcast(1.0, T{})))),
-                              broadcast(1.0, T{}));
-        sx = mul(sx, slip);
-        sy = mul(sy, slip);
-        sz = mul(sz, slip);
-    }
-    sx = keep_if(touch, sx);
-    sy = keep_if(touch, sy);
-    sz = keep_if(touch, sz);
-    mem.put3(shear, sx, sy, sz);
-    T fx = keep_if(touch, fnma(fn, nx, sx));
-    T fy = keep_if(touch, fnma(fn, ny, sy));
-    T fz = keep_if(touch, fnma(fn, nz, sz));
-    if constexpr (Cap) { // + F_cap n on i, towards j
-        const T att = keep_if(near, mem.get1(g.capillary_base + k));
-        fx = fma(att, nx, fx);
-        fy = fma(att, ny, fy);
-        fz = fma(att, nz, fz);
-        mem.put1(g.capillary + k, att);
-    }
-    mem.put3(g.force + 3 * k, fx, fy, fz);
-    mem.put3(g.moment_arm + 3 * k, keep_if(touch, fms(ny, sz, mul(nz, sy))),
-             keep_if(touch, fms(nz, sx, mul(nx, sz))), keep_if(touch, fms(nx, sy, mul(ny, sx))));
-    mem.put1(g.overlap + k, keep_if(touch, overlap));
-}
+#include "dempnm/dem/pair_law_body.inc"
 
 template <bool Cap> void avx2_groups(const PairKernelArgs& g, std::size_t first, std::size_t last) {
     std::size_t k = first;
     for (; k + pair_group <= last; k += pair_group) {
         if (k + partner_prefetch_distance + pair_group <= last)
             prefetch_partners(g, k + partner_prefetch_distance, pair_group);
-        group<Oct, Cap, true>(g, k, pair_group);
+        law<Oct, Cap>(g, k, pair_group);
     }
     for (; k + 4 <= last; k += 4)
-        group<Quad, Cap, true>(g, k, 4);
+        law<Quad, Cap>(g, k, 4);
     if (k < last)
-        group<Quad, Cap, false>(g, k, last - k);
+        law<QuadPart, Cap>(g, k, last - k);
 }
 
 } // namespace

@@ -1,4 +1,5 @@
-// The AVX-512 pair kernel (pair_kernel.hpp): a group of 8 pairs is one 8-lane vector. Compiled for
+// The AVX-512 pair kernel (pair_kernel.hpp): a group of 8 pairs is one 8-lane vector, and two
+// groups are computed side by side (the law of pair_law_body.inc). Compiled for
 // AVX-512F/VL by the target pragma below whatever the build's -march, and run only where the CPU
 // has it (pair_kernel.cpp checks). Everything defined inside the pragma region is local to this
 // file, so no AVX-512 code can be picked by the linker for a function used elsewhere; nor does it
@@ -36,9 +37,6 @@ inline V fma(V a, V b, V c) {
 inline V fnma(V a, V b, V c) {
     return _mm512_fnmadd_pd(a, b, c);
 } // c − a b
-inline V dot(V ax, V ay, V az, V bx, V by, V bz) {
-    return fma(ax, bx, fma(ay, by, mul(az, bz)));
-}
 
 /// 1/√x: the 14-bit estimate and two Newton steps y ← y (3/2 − x y²/2) (relative error ~1e-16).
 inline V rsqrt(V x) {
@@ -199,10 +197,6 @@ struct Split3x2 {
     V2 x, y, z;
 };
 
-template <class T> inline T dot3(T ax, T ay, T az, T bx, T by, T bz) {
-    return fma(ax, bx, fma(ay, by, mul(az, bz)));
-}
-
 /// The memory side of a group: its lanes, and the per-pair and per-particle reads and writes.
 struct One {
     using T = V;
@@ -215,17 +209,15 @@ struct Two {
 template <class Group> struct Access;
 
 template <> struct Access<One> {
-    Access(std::size_t count_, const PairKernelArgs& g, std::size_t k)
+    explicit Access(std::size_t count_)
         : count(count_), live(static_cast<Mask>((1u << count_) - 1u)),
-          live3(static_cast<__mmask32>((1u << (3 * count_)) - 1u)),
-          ia(_mm256_maskz_loadu_epi32(live, g.i + k)), ib(_mm256_maskz_loadu_epi32(live, g.j + k)) {
-    }
+          live3(static_cast<__mmask32>((1u << (3 * count_)) - 1u)) {}
     std::size_t count;
     Mask live;
     __mmask32 live3;
-    __m256i ia, ib;
-    V radius_a(const double* r) const { return gather(r, ia, live); }
-    V radius_b(const double* r) const { return gather(r, ib, live); }
+    V radii(const double* r, const Index* index) const {
+        return gather(r, _mm256_maskz_loadu_epi32(live, index), live);
+    }
     Split3 records(const double* base, const Index* index) const {
         return load_records(base, index, count);
     }
@@ -237,12 +229,12 @@ template <> struct Access<One> {
 };
 
 template <> struct Access<Two> {
-    Access(std::size_t, const PairKernelArgs& g, std::size_t k)
-        : first(pair_group, g, k), second(pair_group, g, k + pair_group) {}
+    explicit Access(std::size_t) : first(pair_group), second(pair_group) {}
     Access<One> first, second;
     Mask2 live{0xFF, 0xFF};
-    V2 radius_a(const double* r) const { return {first.radius_a(r), second.radius_a(r)}; }
-    V2 radius_b(const double* r) const { return {first.radius_b(r), second.radius_b(r)}; }
+    V2 radii(const double* r, const Index* index) const {
+        return {first.radii(r, index), second.radii(r, index + pair_group)};
+    }
     Split3x2 records(const double* base, const Index* index) const {
         return join(first.records(base, index), second.records(base, index + pair_group));
     }
@@ -266,112 +258,33 @@ template <> struct Access<Two> {
     }
 };
 
-/// The pairs [k, k + count) of one group (count ≤ 8) or of two (count = 16); with Cap the
-/// capillary attraction of capillary_law.hpp is added.
-template <class Group, bool Cap>
-inline void law(const PairKernelArgs& g, std::size_t k, std::size_t count) {
-    using T = typename Group::T;
-    using M = typename Group::M;
-    const Access<Group> mem(count, g, k);
-    const T ra = mem.radius_a(g.radius), rb = mem.radius_b(g.radius);
-    const auto pa = mem.records(g.position, g.i + k);
-    const auto pb = mem.records(g.position, g.j + k);
-    const T dx = sub(pb.x, pa.x), dy = sub(pb.y, pa.y), dz = sub(pb.z, pa.z);
-    const T rs = add(ra, rb);
-    const T d2 = dot3(dx, dy, dz, dx, dy, dz);
-    const M touch = lt(mem.live, d2, mul(rs, rs));
-    // near ⊇ touch: within the capillary range (surface gap < gap_fraction · r_min).
-    M near = touch;
-    if constexpr (Cap) {
-        const T reach = fma(broadcast(g.capillary_gap_fraction, T{}), minimum(ra, rb), rs);
-        near = either(lt(mem.live, d2, mul(reach, reach)), touch);
-    }
-    double* shear = g.shear + 3 * k;
-    if (none(near)) { // no contact (nor attraction) in the group: all zero
-        const T zero = broadcast(0.0, T{});
-        mem.put3(shear, zero, zero, zero);
-        mem.put3(g.force + 3 * k, zero, zero, zero);
-        mem.put3(g.moment_arm + 3 * k, zero, zero, zero);
-        mem.put1(g.overlap + k, zero);
-        if constexpr (Cap)
-            mem.put1(g.capillary + k, zero);
-        return;
-    }
-    const T one = broadcast(1.0, T{});
-    const T inv = rsqrt(blend(near, one, d2));
-    const T nx = mul(dx, inv), ny = mul(dy, inv), nz = mul(dz, inv);
-    const T overlap = sub(rs, mul(d2, inv));
-    const T kn = mem.get1(g.normal_stiffness + k);
-    // Relative velocity of the contact point: v_b − v_a − (r_a ω_a + r_b ω_b) × n.
-    const auto va = mem.records(g.velocity, g.i + k);
-    const auto vb = mem.records(g.velocity, g.j + k);
-    const auto oa = mem.records(g.angular_velocity, g.i + k);
-    const auto ob = mem.records(g.angular_velocity, g.j + k);
-    const T wx = fma(ra, oa.x, mul(rb, ob.x));
-    const T wy = fma(ra, oa.y, mul(rb, ob.y));
-    const T wz = fma(ra, oa.z, mul(rb, ob.z));
-    const T vx = sub(sub(vb.x, va.x), fms(wy, nz, mul(wz, ny)));
-    const T vy = sub(sub(vb.y, va.y), fms(wz, nx, mul(wx, nz)));
-    const T vz = sub(sub(vb.z, va.z), fms(wx, ny, mul(wy, nx)));
-    // Rotate the stored spring into the tangent plane, keeping its magnitude:
-    // √(|s|²/|s_t|²) = √(1 + ρ), ρ = (|s|² − |s_t|²)/|s_t|², by its series when ρ ≤ 1e-4
-    // (truncation 5ρ⁴/128 < 4e-18), exactly otherwise; skipped within rounding.
-    const auto s0 = mem.consecutive3(shear);
-    const T sn = dot3(s0.x, s0.y, s0.z, nx, ny, nz);
-    T sx = fnma(sn, nx, s0.x), sy = fnma(sn, ny, s0.y), sz = fnma(sn, nz, s0.z);
-    const T old2 = dot3(s0.x, s0.y, s0.z, s0.x, s0.y, s0.z);
-    const T new2 = dot3(sx, sy, sz, sx, sy, sz);
-    const T lost = sub(old2, new2);
-    const M turn = gt(gt(touch, new2, broadcast(0.0, T{})), lost, mul(broadcast(1e-15, T{}), old2));
-    if (!none(turn)) {
-        const T rho = mul(lost, recip(blend(turn, one, new2)));
-        T keep = fma(
-            rho,
+/// √(|s|²/|s_t|²) = √(1 + ρ), ρ = (|s|² − |s_t|²)/|s_t|², for the turned lanes: by its series
+/// when ρ ≤ 1e-4 (truncation 5ρ⁴/128 < 4e-18), exactly otherwise.
+template <class T, class M> inline T turned_scale(M turn, T old2, T new2, T lost, T one) {
+    const T rho = mul(lost, recip(blend(turn, one, new2)));
+    T keep =
+        fma(rho,
             fma(rho, fma(rho, broadcast(0.0625, T{}), broadcast(-0.125, T{})), broadcast(0.5, T{})),
             one);
-        const M large = gt(turn, rho, broadcast(1e-4, T{}));
-        if (!none(large))
-            keep = sqrt_where(keep, large, div_where(keep, large, old2, new2));
-        sx = mul_where(sx, turn, sx, keep);
-        sy = mul_where(sy, turn, sy, keep);
-        sz = mul_where(sz, turn, sz, keep);
-    }
-    // Increment by ks·v_t·dt, then cap at μ·Fn (Coulomb).
-    const T vn = dot3(vx, vy, vz, nx, ny, nz);
-    const T ksh = mul(kn, broadcast(g.shear_ratio * g.dt, T{}));
-    sx = fma(ksh, fnma(vn, nx, vx), sx);
-    sy = fma(ksh, fnma(vn, ny, vy), sy);
-    sz = fma(ksh, fnma(vn, nz, vz), sz);
-    const T fn = mul(kn, overlap);
-    const T cap = mul(broadcast(g.friction, T{}), fn);
-    const T fs2 = dot3(sx, sy, sz, sx, sy, sz);
-    const M slide = gt(touch, fs2, mul(cap, cap));
-    if (!none(slide)) {
-        const T slip = mul(cap, rsqrt(blend(slide, one, fs2)));
-        sx = mul_where(sx, slide, sx, slip);
-        sy = mul_where(sy, slide, sy, slip);
-        sz = mul_where(sz, slide, sz, slip);
-    }
-    sx = zero_unless(touch, sx);
-    sy = zero_unless(touch, sy);
-    sz = zero_unless(touch, sz);
-    mem.put3(shear, sx, sy, sz);
-    T fx = zero_unless(touch, fnma(fn, nx, sx));
-    T fy = zero_unless(touch, fnma(fn, ny, sy));
-    T fz = zero_unless(touch, fnma(fn, nz, sz));
-    if constexpr (Cap) { // + F_cap n on i, towards j
-        const T att = mem.get1_where(near, g.capillary_base + k);
-        fx = fma(att, nx, fx);
-        fy = fma(att, ny, fy);
-        fz = fma(att, nz, fz);
-        mem.put1(g.capillary + k, att);
-    }
-    mem.put3(g.force + 3 * k, fx, fy, fz);
-    mem.put3(g.moment_arm + 3 * k, zero_unless(touch, fms(ny, sz, mul(nz, sy))),
-             zero_unless(touch, fms(nz, sx, mul(nx, sz))),
-             zero_unless(touch, fms(nx, sy, mul(ny, sx))));
-    mem.put1(g.overlap + k, zero_unless(touch, overlap));
+    const M large = gt(turn, rho, broadcast(1e-4, T{}));
+    if (!none(large))
+        keep = sqrt_where(keep, large, div_where(keep, large, old2, new2));
+    return keep;
 }
+
+/// μ Fn/|F_s| for the sliding lanes, by the refined reciprocal square root.
+template <class T, class M> inline T slip_scale(M slide, T cap, T fs2, T one) {
+    return mul(cap, rsqrt(blend(slide, one, fs2)));
+}
+
+/// (x, y, z) ← f (x, y, z) in the lanes of m (masked products).
+template <class T, class M> inline void rescale(M m, T f, T& x, T& y, T& z) {
+    x = mul_where(x, m, x, f);
+    y = mul_where(y, m, y, f);
+    z = mul_where(z, m, z, f);
+}
+
+#include "dempnm/dem/pair_law_body.inc"
 
 /// The groups of [first, last), two at a time while two are left.
 template <bool Cap>
