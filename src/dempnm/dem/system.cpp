@@ -19,6 +19,29 @@ inline double damped(double f, double v, double alpha) {
     return f - alpha * std::abs(f) * sign;
 }
 
+// Four doubles, loaded from any 8-byte aligned address (a GCC vector: one 32-byte access with
+// AVX, two 16-byte ones in a baseline x86-64 build).
+using Lanes4 = double __attribute__((vector_size(32), aligned(8), may_alias));
+
+// The 3-double record k of `base` in lanes 1-3, read with the double before it into lane 0 (inside
+// the array for every record but the first, which is read lane by lane). By reference: a vector
+// argument or result would change the calling convention between builds (-Wpsabi).
+inline const Lanes4& record_lanes(const double* base, Index k, Lanes4& first_record) {
+    if (k == 0) [[unlikely]] {
+        first_record = Lanes4{0.0, base[0], base[1], base[2]};
+        return first_record;
+    }
+    return *reinterpret_cast<const Lanes4*>(base + 3 * static_cast<std::size_t>(k) - 1);
+}
+inline void add_record(Lanes4& sum, const double* base, Index k) {
+    Lanes4 first_record;
+    sum += record_lanes(base, k, first_record);
+}
+inline void subtract_record(Lanes4& sum, const double* base, Index k) {
+    Lanes4 first_record;
+    sum -= record_lanes(base, k, first_record);
+}
+
 } // namespace
 
 double System::critical_timestep() const {
@@ -255,25 +278,21 @@ double System::integrate_range(std::size_t p_first, std::size_t p_last, bool tor
             fy += fluid[o + 1];
             fz += fluid[o + 2];
         }
-        double ax = 0.0, ay = 0.0, az = 0.0;
+        // Lanes 1-3 of sf and sa are the force and moment-arm sums, lane by lane the three scalar
+        // sums in this order (so the same bits), one vector add a record.
+        Lanes4 sf = {0.0, fx, fy, fz}, sa = {0.0, 0.0, 0.0, 0.0};
         for (Index k = first[p]; k < first[p + 1]; ++k) {
-            const std::size_t q = 3 * static_cast<std::size_t>(k);
-            fx += pf[q];
-            fy += pf[q + 1];
-            fz += pf[q + 2];
-            ax += pa[q];
-            ay += pa[q + 1];
-            az += pa[q + 2];
+            add_record(sf, pf, k);
+            add_record(sa, pa, k);
         }
         for (Index m = second[p]; m < second[p + 1]; ++m) {
-            const std::size_t q = 3 * static_cast<std::size_t>(second_k[m]);
-            fx -= pf[q];
-            fy -= pf[q + 1];
-            fz -= pf[q + 2];
-            ax += pa[q];
-            ay += pa[q + 1];
-            az += pa[q + 2];
+            subtract_record(sf, pf, second_k[m]);
+            add_record(sa, pa, second_k[m]);
         }
+        fx = sf[1];
+        fy = sf[2];
+        fz = sf[3];
+        const double ax = sa[1], ay = sa[2], az = sa[3];
         const double m = mass[p];
         fx += m * gx;
         fy += m * gy;
