@@ -19,28 +19,56 @@ inline double damped(double f, double v, double alpha) {
     return f - alpha * std::abs(f) * sign;
 }
 
-// Four doubles, loaded from any 8-byte aligned address (a GCC vector: one 32-byte access with
-// AVX, two 16-byte ones in a baseline x86-64 build).
-using Lanes4 = double __attribute__((vector_size(32), aligned(8), may_alias));
-
-// The 3-double record k of `base` in lanes 1-3, read with the double before it into lane 0 (inside
-// the array for every record but the first, which is read lane by lane). By reference: a vector
-// argument or result would change the calling convention between builds (-Wpsabi).
-inline const Lanes4& record_lanes(const double* base, Index k, Lanes4& first_record) {
+// Sums of 3-double records (x, y, z interleaved), each component summed in the order the records
+// are added, so the same bits however they are computed. With AVX the three sums are lanes 1-3 of
+// one 4-double vector, one add a record, each record read with the double before it into lane 0
+// (inside the array for every record but the first, which is read lane by lane). Without AVX a
+// 32-byte vector is emulated, far slower than three scalars (0.66x of the whole step, measured),
+// so the sums are scalars there. Sums are passed by reference: a vector argument or result of a
+// function that is not inlined would change the calling convention between builds (-Wpsabi).
+#if defined(__AVX__)
+using Sum3 = double __attribute__((vector_size(32), aligned(8), may_alias));
+constexpr int sum_lane = 1; // the lane of x
+inline void start_sum(Sum3& sum, double x, double y, double z) {
+    sum = Sum3{0.0, x, y, z};
+}
+inline const Sum3& record_lanes(const double* base, Index k, Sum3& first_record) {
     if (k == 0) [[unlikely]] {
-        first_record = Lanes4{0.0, base[0], base[1], base[2]};
+        first_record = Sum3{0.0, base[0], base[1], base[2]};
         return first_record;
     }
-    return *reinterpret_cast<const Lanes4*>(base + 3 * static_cast<std::size_t>(k) - 1);
+    return *reinterpret_cast<const Sum3*>(base + 3 * static_cast<std::size_t>(k) - 1);
 }
-inline void add_record(Lanes4& sum, const double* base, Index k) {
-    Lanes4 first_record;
+inline void add_record(Sum3& sum, const double* base, Index k) {
+    Sum3 first_record;
     sum += record_lanes(base, k, first_record);
 }
-inline void subtract_record(Lanes4& sum, const double* base, Index k) {
-    Lanes4 first_record;
+inline void subtract_record(Sum3& sum, const double* base, Index k) {
+    Sum3 first_record;
     sum -= record_lanes(base, k, first_record);
 }
+#else
+struct Sum3 {
+    double v[3];
+    double operator[](int c) const { return v[c]; }
+};
+constexpr int sum_lane = 0;
+inline void start_sum(Sum3& sum, double x, double y, double z) {
+    sum = Sum3{{x, y, z}};
+}
+inline void add_record(Sum3& sum, const double* base, Index k) {
+    const double* r = base + 3 * static_cast<std::size_t>(k);
+    sum.v[0] += r[0];
+    sum.v[1] += r[1];
+    sum.v[2] += r[2];
+}
+inline void subtract_record(Sum3& sum, const double* base, Index k) {
+    const double* r = base + 3 * static_cast<std::size_t>(k);
+    sum.v[0] -= r[0];
+    sum.v[1] -= r[1];
+    sum.v[2] -= r[2];
+}
+#endif
 
 } // namespace
 
@@ -278,9 +306,9 @@ double System::integrate_range(std::size_t p_first, std::size_t p_last, bool tor
             fy += fluid[o + 1];
             fz += fluid[o + 2];
         }
-        // Lanes 1-3 of sf and sa are the force and moment-arm sums, lane by lane the three scalar
-        // sums in this order (so the same bits), one vector add a record.
-        Lanes4 sf = {0.0, fx, fy, fz}, sa = {0.0, 0.0, 0.0, 0.0};
+        Sum3 sf, sa;
+        start_sum(sf, fx, fy, fz);
+        start_sum(sa, 0.0, 0.0, 0.0);
         for (Index k = first[p]; k < first[p + 1]; ++k) {
             add_record(sf, pf, k);
             add_record(sa, pa, k);
@@ -289,10 +317,10 @@ double System::integrate_range(std::size_t p_first, std::size_t p_last, bool tor
             subtract_record(sf, pf, second_k[m]);
             add_record(sa, pa, second_k[m]);
         }
-        fx = sf[1];
-        fy = sf[2];
-        fz = sf[3];
-        const double ax = sa[1], ay = sa[2], az = sa[3];
+        fx = sf[sum_lane];
+        fy = sf[sum_lane + 1];
+        fz = sf[sum_lane + 2];
+        const double ax = sa[sum_lane], ay = sa[sum_lane + 1], az = sa[sum_lane + 2];
         const double m = mass[p];
         fx += m * gx;
         fy += m * gy;
