@@ -23,7 +23,7 @@ inline double damped(double f, double v, double alpha) {
 // are added, so the same bits however they are computed. With AVX the three sums are lanes 1-3 of
 // one 4-double vector, one add a record, each record read with the double before it into lane 0
 // (inside the array for every record but the first, which is read lane by lane). Without AVX a
-// 32-byte vector is emulated, far slower than three scalars (0.66x of the whole step, measured),
+// 32-byte vector is emulated, far slower than three scalars (the whole step at 0.5-0.7x),
 // so the sums are scalars there. Sums are passed by reference: a vector argument or result of a
 // function that is not inlined would change the calling convention between builds (-Wpsabi).
 #if defined(__AVX__)
