@@ -69,7 +69,7 @@ name="$(basename "$packing")"
 name="${name%.*}"
 wd="${WORKDIR:-$root/build/compare_lammps/$name}"
 mkdir -p "$wd"
-rm -f "$wd"/dempnm_t*.json "$wd"/lammps_t*.log "$wd"/summary.json
+rm -f "$wd"/dempnm_t*.json "$wd"/lammps_t*.log "$wd"/cores_t*.json "$wd"/summary.json
 
 echo "compare_lammps: converting $packing -> $wd/$name.data" >&2
 "$py" "$here/lammps/csv_to_data.py" "$packing" "$wd/$name.data" > "$wd/packing.json"
@@ -101,6 +101,11 @@ run_lammps() { # threads rep dt
 dt=""
 for t in $threads_list; do
     for ((r = 1; r <= repeats; r++)); do
+        # With several threads, first the round trip of a cache line between CPUs 0 and 1
+        # (`dempnm bench cores`): on a virtual machine the two-thread step follows it.
+        if ((t > 1)); then
+            "$dempnm" bench cores > "$wd/cores_t${t}_r$r.json" 2>/dev/null || rm -f "$wd/cores_t${t}_r$r.json"
+        fi
         # Alternate the two codes so that background load hits both alike.
         for k in $kernels_list; do
             echo "compare_lammps: threads $t, repeat $r/$repeats: dempnm (kernel $k)" >&2
@@ -147,6 +152,13 @@ def lammps(t, r):
             "dangerous_builds": int(dangerous[1]) if dangerous else None,
             "contacts_per_particle": float(z[1]) if z else None}
 
+def cores(t, r):
+    try:
+        with open(f"{wd}/cores_t{t}_r{r}.json") as f:
+            return json.loads(f.read().strip().splitlines()[-1])["round_trip_ns_median"]
+    except (OSError, ValueError, KeyError, IndexError):
+        return None
+
 rows = []
 for t in threads_list.split():
   l = [lammps(t, r) for r in range(1, repeats + 1)]
@@ -170,6 +182,8 @@ for t in threads_list.split():
         "dempnm_rebuilds": o[-1].get("rebuilds"),
         "lammps_rebuilds": l[-1]["rebuilds"],
         "lammps_dangerous_builds": l[-1]["dangerous_builds"],
+        # per repeat, measured just before it (threads > 1): the CPUs' cache-line round trip
+        "core_round_trip_ns": [cores(t, r) for r in range(1, repeats + 1)] if int(t) > 1 else [],
     })
 
 n = pk["particles"]
@@ -185,6 +199,14 @@ for r in rows:
         if r["lammps_contacts_per_particle"] is not None else "-"
     print(f"{r['threads']:>7}  {r['pair_kernel']:>8}  {r['dempnm_psps_median']:>19.4g}  {r['lammps_psps_median']:>19.4g}  "
           f"{r['ratio_dempnm_over_lammps']:>11.3f}  {r['paired_ratio_median']:>7.3f}  {z:>13}")
+multi = [r for r in rows if r["core_round_trip_ns"] and None not in r["core_round_trip_ns"]]
+if multi:
+    print("per repeat, threads > 1: the round trip of a cache line between CPUs 0 and 1 just before "
+          "it (dempnm bench cores), and the speeds [M p-steps/s]")
+    for r in multi:
+        print(f"  {r['threads']} threads, {r['pair_kernel']:>8}: " + "  ".join(
+            f"{ns:.0f} ns: {a / 1e6:.1f} vs {b / 1e6:.1f}"
+            for ns, a, b in zip(r["core_round_trip_ns"], r["dempnm_psps"], r["lammps_psps"])))
 if float(viscous) > 0:
     print(f"LAMMPS with fix viscous, gamma = {viscous} x lightest mass / dt (not like-for-like damping)")
 for r in rows:

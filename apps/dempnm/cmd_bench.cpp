@@ -1,4 +1,4 @@
-// dempnm bench dem|pnm: throughput benchmarks printing one JSON line each.
+// dempnm bench dem|pnm|cores: throughput benchmarks printing one JSON line each.
 #include "commands.hpp"
 
 namespace dempnm::app {
@@ -7,5 +7,6 @@ void register_bench(CLI::App& app) {
     bench->require_subcommand(1);
     register_bench_dem(*bench);
     register_bench_pnm(*bench);
+    register_bench_cores(*bench);
 }
 } // namespace dempnm::app

@@ -15,6 +15,7 @@ void register_run(CLI::App& app);
 void register_bench(CLI::App& app);
 void register_bench_dem(CLI::App& bench);
 void register_bench_pnm(CLI::App& bench);
+void register_bench_cores(CLI::App& bench);
 void register_prepare(CLI::App& app);
 void register_swrc(CLI::App& app);
 void register_study(CLI::App& app);

@@ -2,8 +2,8 @@
 # `dempnm bench dem` on a tiny packing: one JSON line with the fields the issue asks for (and the
 # phase split with --phases), the walls squeezed in, the same result on 1 and 2 threads; a bad
 # --squeeze is refused; --specimen times a prepared specimen as it is (its particles and contacts;
-# a box-mould one too, dry) and refuses what would change it. Keeps the benchmark from rotting;
-# timings are not checked.
+# a box-mould one too, dry) and refuses what would change it; `bench cores` gives a positive round
+# trip and refuses bad --cpus. Keeps the benchmarks from rotting; timings are not checked.
 source "$(dirname "$0")/lib/common.bash" "$@"
 
 cd "$WORK" || exit 1
@@ -59,5 +59,19 @@ run prepare dense.toml --particles 100 --set specimen.mould=box --set specimen.a
 run bench dem --specimen box --steps 40 --warmup 20 --threads 1
 [[ $RC -eq 0 && $(field particles) == 100 ]] || fail "bench dem --specimen (box mould): exit $RC"$'\n'"$OUT"
 expect_error "bench dem --specimen (box) --beta network" "cylindrical mould" -- bench dem --specimen box --steps 40 --capillary 1e4 --beta network
+
+# bench cores: the cache-line round trip between two CPUs (needs two).
+if (($(nproc) >= 2)); then
+    run bench cores --cpus 1,0 --round-trips 2000 --repeat 3
+    [[ $RC -eq 0 ]] || fail "bench cores: exit $RC"$'\n'"$OUT"
+    [[ $(field benchmark) == cores && $(field cpu_a) == 1 && $(field cpu_b) == 0 ]] ||
+        fail "bench cores: wrong fields in: $OUT"
+    /usr/bin/python3 -c "import sys; v = float(sys.argv[1]); sys.exit(0 if 0 < v < 1e7 else 1)" \
+        "$(field round_trip_ns_median)" || fail "bench cores: round trip '$(field round_trip_ns_median)' ns"
+fi
+expect_error "bench cores --cpus 0,0" "--cpus" "twice" -- bench cores --cpus 0,0
+expect_error "bench cores --cpus 0,99999" "--cpus" "online" -- bench cores --cpus 0,99999
+expect_error "bench cores --cpus 0" "--cpus" "A,B" -- bench cores --cpus 0
+expect_error "bench cores --cpus 0,1x" "--cpus" "A,B" -- bench cores --cpus 0,1x
 
 finish

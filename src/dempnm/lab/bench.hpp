@@ -50,4 +50,15 @@ struct BenchPnmOptions {
 };
 std::string bench_pnm(const BenchPnmOptions& o, const ParamSet& params);
 
+/// The round trip of one cache line between two CPUs [ns]: two threads pinned to cpu_a and
+/// cpu_b pass a counter through one atomic, `round_trips` times, `repeat` times (median, min,
+/// max). On a virtual machine it tells how far apart the host has put the two CPUs, which the
+/// two-thread DEM step follows.
+struct BenchCoresOptions {
+    int cpu_a = 0, cpu_b = 1;
+    std::int64_t round_trips = 100000;
+    int repeat = 5;
+};
+std::string bench_cores(const BenchCoresOptions& o);
+
 } // namespace dempnm::lab
