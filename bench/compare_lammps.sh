@@ -29,6 +29,10 @@
 #             mass / dt (stable for f < 1), in place of the local damping it lacks; without it the
 #             packing rings and does not keep the contacts ours keeps; 0: undamped (bench/README.md)
 #
+# Before each repeat at more than one thread, `dempnm bench cores` times the round trip of a cache
+# line between CPUs 0 and 1: on a virtual machine the two-thread step follows it, so the table
+# lists it per repeat beside the speeds (summary.json: core_round_trip_ns).
+#
 # Prints a table and one JSON line (also written to WORKDIR/summary.json). LAMMPS particle-steps
 # per second = atoms x steps / the "Loop time" of the timed run; ours = its JSON
 # particle_steps_per_second. Both leave WARMUP steps untimed.
