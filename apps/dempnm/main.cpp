@@ -4,6 +4,7 @@
 #include "case_util.hpp"
 #include "cli.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -65,7 +66,13 @@ void choose_wait_policy(int argc, char** argv) {
             (a == "--threads" && k + 1 < argc && std::string(argv[k + 1]) == "1"))
             return;
     }
-    const double busy = cores_busy_now();
+    // A busy first window is measured again: a program that has just ended (the previous run of
+    // a script, its MPI launcher) can fill one window; a steady load fills both. (Once in ten
+    // two-thread repeats of bench/compare_lammps.sh a single window chose the passive wait on an
+    // idle machine, and that run went at the one-thread speed.)
+    double busy = cores_busy_now();
+    if (busy >= 0.5)
+        busy = std::min(busy, cores_busy_now());
     // Idle: spin-then-sleep with libgomp's documented default count, set explicitly: with neither
     // variable set, this libgomp (GCC 12) waited like a passive one (2 threads 12-13 M
     // particle-steps/s against 19-20 M with GOMP_SPINCOUNT=300000, 5,000 spheres).
