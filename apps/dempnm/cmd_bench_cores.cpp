@@ -3,11 +3,14 @@
 #include "case_util.hpp"
 #include "commands.hpp"
 #include "dempnm/core/error.hpp"
+#include "dempnm/core/parameters.hpp"
 #include "dempnm/lab/bench.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace dempnm::app {
 
@@ -27,20 +30,20 @@ void register_bench_cores(CLI::App& bench) {
         ->check(whole_in(1, 1000))
         ->capture_default_str();
     cmd->callback([o] {
-        const auto comma = o->cpus.find(',');
-        std::size_t used_a = 0, used_b = 0;
-        bool ok = comma != std::string::npos;
+        const auto expected = [&o] {
+            return InputError("--cpus: found '" + o->cpus + "', expected two CPU numbers A,B");
+        };
+        std::vector<double> cpus;
         try {
-            if (ok) {
-                o->b.cpu_a = std::stoi(o->cpus.substr(0, comma), &used_a);
-                o->b.cpu_b = std::stoi(o->cpus.substr(comma + 1), &used_b);
-                ok = used_a == comma && used_b == o->cpus.size() - comma - 1;
-            }
-        } catch (const std::exception&) {
-            ok = false;
+            cpus = parse_number_list(o->cpus, "", "--cpus");
+        } catch (const InputError&) {
+            throw expected();
         }
-        if (!ok)
-            throw InputError("--cpus: found '" + o->cpus + "', expected two CPU numbers A,B");
+        if (cpus.size() != 2 || cpus[0] != std::floor(cpus[0]) || cpus[1] != std::floor(cpus[1]) ||
+            std::abs(cpus[0]) > 1e6 || std::abs(cpus[1]) > 1e6)
+            throw expected();
+        o->b.cpu_a = static_cast<int>(cpus[0]);
+        o->b.cpu_b = static_cast<int>(cpus[1]);
         std::printf("%s\n", lab::bench_cores(o->b).c_str());
     });
 }

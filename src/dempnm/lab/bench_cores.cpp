@@ -12,7 +12,6 @@
 
 #include <algorithm>
 #include <atomic>
-#include <exception>
 #include <memory>
 #include <pthread.h>
 #include <sched.h>
@@ -32,6 +31,23 @@ bool pin_to(int cpu) {
     return pthread_setaffinity_np(pthread_self(), sizeof set, &set) == 0;
 }
 
+/// The calling thread's CPU affinity, put back when this goes out of scope (bench_cores pins
+/// the thread that calls it).
+class KeepAffinity {
+  public:
+    KeepAffinity() { saved_ = pthread_getaffinity_np(pthread_self(), sizeof set_, &set_) == 0; }
+    ~KeepAffinity() {
+        if (saved_)
+            pthread_setaffinity_np(pthread_self(), sizeof set_, &set_);
+    }
+    KeepAffinity(const KeepAffinity&) = delete;
+    KeepAffinity& operator=(const KeepAffinity&) = delete;
+
+  private:
+    cpu_set_t set_{};
+    bool saved_ = false;
+};
+
 struct alignas(64) Line {
     std::atomic<std::int64_t> value{0};
 };
@@ -46,8 +62,8 @@ std::string bench_cores(const BenchCoresOptions& o) {
                              std::to_string(online - 1) + " (the CPUs online)");
     if (o.cpu_a == o.cpu_b)
         throw InputError("--cpus: found " + std::to_string(o.cpu_a) +
-                         " twice, expected two "
-                         "different CPUs");
+                         " twice, expected two different CPUs");
+    const KeepAffinity keep;
     const auto line = std::make_unique<Line>();
     std::atomic<std::int64_t>& v = line->value;
     const std::int64_t n = o.round_trips;
@@ -82,17 +98,16 @@ std::string bench_cores(const BenchCoresOptions& o) {
     if (!pinned)
         throw InputError("--cpus " + std::to_string(o.cpu_a) + "," + std::to_string(o.cpu_b) +
                          ": the system refused to pin a thread to these CPUs");
-    std::vector<double> sorted = ns;
-    std::sort(sorted.begin(), sorted.end());
+    std::sort(ns.begin(), ns.end());
     io::JsonObject j;
     j.add("benchmark", "cores")
         .add("cpu_a", o.cpu_a)
         .add("cpu_b", o.cpu_b)
         .add("round_trips", n)
         .add("repeat", o.repeat)
-        .add("round_trip_ns_median", sorted[sorted.size() / 2])
-        .add("round_trip_ns_min", sorted.front())
-        .add("round_trip_ns_max", sorted.back());
+        .add("round_trip_ns_median", ns[ns.size() / 2])
+        .add("round_trip_ns_min", ns.front())
+        .add("round_trip_ns_max", ns.back());
     return j.line();
 }
 
